@@ -1,0 +1,7 @@
+# gcpo env-info: print the robot, the observation and action layout and the resolved config.
+defaults:
+  - base
+  - _self_
+  - debug: null
+
+stage: env-info

@@ -1,0 +1,11 @@
+# Track a commanded base velocity (forward, lateral, yaw rate), drawn once per episode.
+name: velocity
+max_episode_steps: 2000   # 5 s at 400 Hz; time-limit truncation, not termination
+command:
+  forward: [-1.0, 1.0]    # m/s
+  lateral: [-0.5, 0.5]    # m/s
+  yaw_rate: [-1.0, 1.0]   # rad/s
+initial_joint_noise: 0.05 # rad, uniform, around the nominal pose
+fall:                     # always on (not a paper term): ends episodes that η does not catch
+  min_base_height: 0.15   # m
+  max_tilt: 1.2           # rad, roll or pitch

@@ -1,0 +1,40 @@
+"""The ``gcpo`` command line: one subcommand per pipeline stage, each a Hydra app.
+
+Everything after the subcommand goes to Hydra unchanged: overrides (``sim=pybullet``,
+``rollout.num_envs=8``), ``-m`` sweeps, ``--cfg job``, ``--help`` for the config groups.
+"""
+
+from __future__ import annotations
+
+import typer
+
+from gcpo_cli.stage import run_stage
+
+app = typer.Typer(
+    help="Guided Constrained Policy Optimization for a simulated ANYmal (Gangapurwala et al. 2020)."
+    " Each command is a Hydra app: pass overrides such as `sim=pybullet seed=3`, `-m` for sweeps,"
+    " `--cfg job` to print the config, `--help` after a command for its config groups.",
+    no_args_is_help=True,
+    add_completion=False,
+)
+_HYDRA_ARGS = {"allow_extra_args": True, "ignore_unknown_options": True, "help_option_names": []}
+
+
+@app.command("env-info", context_settings=_HYDRA_ARGS)
+def env_info(ctx: typer.Context) -> None:
+    """Print the robot, the observation/action layout and the resolved config."""
+    from gcpo_cli.stages import env_info as stage
+
+    run_stage("env_info", "gcpo env-info", stage.run, stage.validate, list(ctx.args))
+
+
+@app.command("rollout", context_settings=_HYDRA_ARGS)
+def rollout(ctx: typer.Context) -> None:
+    """Run a fixed controller (stand, replay) in the environment and report what it measured."""
+    from gcpo_cli.stages import rollout as stage
+
+    run_stage("rollout", "gcpo rollout", stage.run, stage.validate, list(ctx.args))
+
+
+def main() -> None:
+    app()

@@ -1,0 +1,28 @@
+"""Where the Hydra configs live, and composing them outside the CLI (tests, gymnasium.make)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from omegaconf import DictConfig
+
+
+def config_dir() -> Path:
+    """``gcpo_cli/conf`` inside an installed wheel, else the repository's ``conf/``."""
+    packaged = Path(__file__).parent / "conf"
+    if packaged.is_dir():
+        return packaged
+    return Path(__file__).resolve().parent.parent / "conf"
+
+
+def compose(stage: str = "env_info", overrides: Sequence[str] = ()) -> DictConfig:
+    """The config a stage would run with, as ``gcpo <stage> <overrides>`` composes it."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    if GlobalHydra.instance().is_initialized():
+        GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
+        return hydra_compose(config_name=stage, overrides=list(overrides))

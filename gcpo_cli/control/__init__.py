@@ -1,0 +1,1 @@
+"""Controllers that drive the environment through its own action space (joint targets)."""

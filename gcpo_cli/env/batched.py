@@ -1,0 +1,312 @@
+"""The constrained locomotion MDP, natively batched: N simulator instances, one set of arrays.
+
+Observation, reward terms, costs and constraint checks are computed for all instances at once;
+only the simulator calls loop over instances (inside the backend).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+
+from gcpo_cli.env import constraints as C
+from gcpo_cli.env import rewards as R
+from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, REWARD_NAMES, RHO_NAMES, EnvConfig
+from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
+from gcpo_cli.env.randomize import EpisodeDraw, draw_episode, step_noise
+from gcpo_cli.env.support import distance_to_support, zmp_cart_table
+from gcpo_cli.rotations import euler_to_quat, matrix_to_euler, to_body
+from gcpo_cli.sim.base import SimState
+from gcpo_cli.sim.pybullet_sim import PyBulletSim
+
+
+def observation_space() -> gym.spaces.Box:
+    return gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
+
+
+def action_space(cfg: EnvConfig) -> gym.spaces.Box:
+    limit = float(cfg.robot.spec["joint_limits"]["position"])
+    return gym.spaces.Box(-limit, limit, (ACTION_DIM,), np.float32)
+
+
+class BatchedANYmalEnv(VectorEnv):
+    """``num_envs`` ANYmal instances tracking velocity commands under the paper's constraints.
+
+    ``env_offset``/``total_envs`` place this batch inside a larger one spread over worker
+    processes: instance k always draws from stream ``env_offset + k`` of the seed, so results
+    do not depend on how instances are split over processes.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP}
+    cost_names = KAPPA_NAMES
+    eta_names = ETA_NAMES
+
+    def __init__(
+        self,
+        cfg: EnvConfig,
+        num_envs: int,
+        autoreset: bool = True,
+        env_offset: int = 0,
+        total_envs: int | None = None,
+    ) -> None:
+        self.cfg = cfg
+        self.num_envs = num_envs
+        self.autoreset = autoreset
+        self._offset, self._total = env_offset, total_envs or num_envs
+        self.single_observation_space = observation_space()
+        self.single_action_space = action_space(cfg)
+        self.observation_space = gym.vector.utils.batch_space(
+            self.single_observation_space, num_envs
+        )
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
+        self.noise_scale = cfg.randomization.noise_scale
+        self.reward_scale = cfg.curriculum_scale
+        self.sim = PyBulletSim(num_envs, cfg.robot, cfg.foot_friction, cfg.ground_friction)
+        self._rngs = self._spawn(None)
+        n = num_envs
+        self.draws: list[EpisodeDraw | None] = [None] * n
+        self._gravity, self._torque_scale, self._k_damp, self._dt = (np.ones(n) for _ in range(4))
+        self.command = np.zeros((n, 3))
+        self._nominal_feet = np.tile(cfg.robot.nominal_feet, (n, 1, 1))
+        self._foot_radius = np.full(n, cfg.robot.foot_radius)
+        self._action_hist = np.zeros((n, 4, 12))
+        self._qd_hist = np.zeros((n, 3, 12))
+        self._filtered = np.zeros((n, 12))
+        self._q_prev = np.zeros((n, 12))
+        self._foot_vel_prev = np.zeros((n, 4, 3))
+        self._com_vel_prev = np.zeros((n, 3))
+        self._cost_prev = np.zeros((n, len(KAPPA_NAMES)))
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.torque = np.zeros((n, 12))
+        self.state: SimState | None = None
+
+    # -- curriculum --------------------------------------------------------------------------
+    def set_curriculum(self, noise_scale: float | None = None, reward_scale: float | None = None):
+        """The trainer's handle on s_c (noise, damping range) and k_c (penalty coefficients)."""
+        if noise_scale is not None:
+            self.noise_scale = float(np.clip(noise_scale, 0.0, 1.0))
+        if reward_scale is not None:
+            self.reward_scale = float(np.clip(reward_scale, 0.0, 1.0))
+
+    # -- reset ---------------------------------------------------------------------------------
+    def _spawn(self, seed: int | None) -> list[np.random.Generator]:
+        streams = np.random.SeedSequence(seed).spawn(self._total)[self._offset :][: self.num_envs]
+        return [np.random.default_rng(s) for s in streams]
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is not None or self.state is None:
+            self._rngs = self._spawn(seed)
+        self._reset_envs(np.arange(self.num_envs))
+        return self._observe(np.zeros((self.num_envs, OBS_DIM))), {}
+
+    def _reset_envs(self, ids: np.ndarray) -> None:
+        draws = [draw_episode(self.cfg, self._rngs[i], self.noise_scale) for i in ids]
+        rebuild = [
+            (i, d.robot)
+            for i, d in zip(ids, draws, strict=True)
+            if self.draws[i] is None or d.robot.digest() != self.draws[i].robot.digest()
+        ]
+        if rebuild:
+            self.sim.build(np.array([i for i, _ in rebuild]), [r for _, r in rebuild])
+        for i, d in zip(ids, draws, strict=True):
+            self.draws[i] = d
+            self._gravity[i], self._torque_scale[i] = d.gravity, d.torque_scale
+            self._k_damp[i], self._dt[i] = d.k_damp, d.control_dt
+            self.command[i] = d.command
+            self._nominal_feet[i] = d.robot.nominal_feet
+            self._foot_radius[i] = d.robot.foot_radius
+        k = len(ids)
+        q0 = np.stack([d.q0 for d in draws])
+        feet = np.stack([d.robot.foot_positions(d.q0) for d in draws])
+        height = -feet[:, :, 2].min(axis=1) + self._foot_radius[ids]
+        base_pos = np.column_stack([np.zeros((k, 2)), height])
+        self.sim.set_gravity(ids, np.column_stack([np.zeros((k, 2)), -self._gravity[ids]]))
+        self.sim.set_time_step(ids, self._dt[ids] / self.cfg.substeps)
+        zeros = np.zeros((k, 3))
+        self.sim.reset_state(
+            ids, base_pos, euler_to_quat(zeros), zeros, zeros, q0, np.zeros((k, 12))
+        )
+        if self.state is None or len(ids) == self.num_envs:
+            self.state = self.sim.read()
+        else:
+            fresh = self.sim.read(ids)
+            for name, value in vars(fresh).items():
+                getattr(self.state, name)[ids] = value
+        self._action_hist[ids] = q0[:, None, :]
+        self._qd_hist[ids] = 0.0
+        self._filtered[ids] = q0
+        self._q_prev[ids] = q0
+        self._foot_vel_prev[ids] = self.state.foot_vel[ids]
+        self._com_vel_prev[ids] = self.state.com_vel[ids]
+        self._cost_prev[ids] = 0.0
+        self.steps[ids] = 0
+        self.torque[ids] = 0.0
+
+    # -- step ----------------------------------------------------------------------------------
+    def step(self, actions: np.ndarray):
+        cfg, s = self.cfg, self.state
+        actions = np.clip(
+            np.asarray(actions, dtype=float).reshape(self.num_envs, ACTION_DIM),
+            self.single_action_space.low,
+            self.single_action_space.high,
+        )
+        obs_noise, act_noise = step_noise(cfg, self._rngs, self.noise_scale)
+        self._action_hist = np.roll(self._action_hist, 1, axis=1)
+        self._action_hist[:, 0] = actions  # J^des_t: the policy output, before noise and filter
+        target = actions if act_noise is None else actions + act_noise
+        k = self._k_damp[:, None]
+        self._filtered = k * target + (1.0 - k) * self._filtered
+        for _ in range(cfg.substeps):
+            pd = cfg.kp * (self._filtered - s.q) - cfg.kd * s.qd
+            self.torque = np.clip(
+                self._torque_scale[:, None] * pd, -cfg.torque_limit, cfg.torque_limit
+            )
+            self.sim.step(self.torque)
+            s = self.state = self.sim.read()
+        self.steps += 1
+        reward, terms, costs, eta = self._evaluate(s)
+        self._qd_hist = np.roll(self._qd_hist, 1, axis=1)
+        self._qd_hist[:, 0] = s.qd
+        self._q_prev = s.q.copy()
+        self._foot_vel_prev = s.foot_vel.copy()
+        self._com_vel_prev = s.com_vel.copy()
+        self._cost_prev = costs.copy()
+        terminated = eta.any(axis=1)
+        truncated = (self.steps >= cfg.max_episode_steps) & ~terminated
+        causes = (
+            np.array(
+                [",".join(n for n, f in zip(ETA_NAMES, row, strict=True) if f) for row in eta],
+                dtype=object,
+            )
+            if terminated.any()
+            else np.full(self.num_envs, "", dtype=object)
+        )
+        obs = self._observe(obs_noise)
+        infos: dict[str, Any] = {
+            "costs": costs,
+            "reward_terms": terms,
+            "eta": eta,
+            "termination_cause": causes,
+        }
+        done = terminated | truncated
+        if self.autoreset and done.any():
+            ids = np.flatnonzero(done)
+            infos["final_obs"], infos["_final_obs"] = obs.copy(), done
+            self._reset_envs(ids)
+            obs[ids] = self._observe(obs_noise)[ids]
+        return obs, reward.astype(np.float32), terminated, truncated, infos
+
+    def _evaluate(self, s: SimState):
+        """Reward, its terms, the kappa costs and the eta flags for the state just reached."""
+        cfg, con = self.cfg, self.cfg.constraints
+        dt = self._dt
+        rpy = matrix_to_euler(s.base_rot)
+        v_b, w_b = to_body(s.base_rot, s.base_lin_vel), to_body(s.base_rot, s.base_ang_vel)
+        qdd = (s.qd - self._qd_hist[:, 0]) / dt[:, None]
+        feet_base = to_body(s.base_rot, s.foot_pos - s.base_pos[:, None, :])
+        foot_height = s.foot_pos[:, :, 2] - self._foot_radius[:, None]
+        contact = s.foot_force > cfg.contact_threshold
+        com_acc = (s.com_vel - self._com_vel_prev) / dt[:, None]
+        zmp = zmp_cart_table(s.com_pos, com_acc, self._gravity)
+        support = distance_to_support(zmp, s.foot_pos[:, :, :2], contact)
+        nominal = self._nominal_feet
+
+        raw = np.stack(
+            [
+                R.linear_velocity(v_b, self.command),
+                R.angular_velocity(w_b, self.command),
+                R.torque(self.torque),
+                R.foot_acceleration(s.foot_vel, self._foot_vel_prev),
+                R.foot_slip(s.foot_vel, contact),
+                R.smoothness(s.q, self._q_prev),
+                R.orientation(rpy),
+            ],
+            axis=1,
+        )
+        coefs = cfg.reward_coefs * np.where(cfg.reward_curriculum, self.reward_scale, 1.0)
+        weighted = raw * coefs
+        terms = {name: weighted[:, i] for i, name in enumerate(REWARD_NAMES)}
+        reward = weighted.sum(axis=1)
+
+        if con.rho_enabled:
+            rho = (
+                np.stack(
+                    [
+                        C.rho_joint_speed(s.qd, con.rho.joint_speed),
+                        C.rho_joint_acceleration(qdd, con.rho.joint_acceleration),
+                        C.rho_foot_clearance(foot_height, s.foot_vel, con.foot_clearance_height),
+                        C.rho_foot_region(feet_base, nominal, con.rho.foot_region),
+                    ],
+                    axis=1,
+                )
+                * con.rho_coefs
+            )
+            terms.update({f"rho_{name}": rho[:, i] for i, name in enumerate(RHO_NAMES)})
+            reward = reward + rho.sum(axis=1)
+
+        costs = np.stack(
+            [
+                C.kappa_joint_speed(s.qd, con.kappa.joint_speed),
+                C.kappa_joint_acceleration(qdd, con.kappa.joint_acceleration),
+                C.kappa_foot_region(feet_base, nominal, con.kappa.foot_region),
+                C.kappa_zmp(zmp, s.com_pos[:, :2], support, con.zmp_support_margin),
+                C.kappa_foot_contacts(contact),
+            ],
+            axis=1,
+        )
+        if con.recovery_enabled:
+            terms["recovery"] = C.recovery_reward(costs, self._cost_prev, con.recovery)
+            reward = reward + terms["recovery"]
+
+        eta = np.zeros((self.num_envs, len(ETA_NAMES)), dtype=bool)
+        if con.eta_enabled:
+            checked = (self.steps > con.eta_grace_steps)[:, None]
+            eta[:, :5] = checked & np.stack(
+                [
+                    C.eta_joint_speed(s.qd, con.eta.joint_speed),
+                    C.eta_joint_acceleration(qdd, con.eta.joint_acceleration),
+                    C.eta_foot_region(feet_base, nominal, con.eta.foot_region),
+                    C.eta_zmp(zmp, s.com_pos[:, :2], con.eta_zmp_distance),
+                    C.eta_foot_contacts(contact, con.eta_min_contacts),
+                ],
+                axis=1,
+            )
+        eta[:, 5] = (s.base_pos[:, 2] < cfg.fall_min_height) | (
+            np.abs(rpy[:, :2]) > cfg.fall_max_tilt
+        ).any(axis=1)
+        self._derived = {
+            "rpy": rpy,
+            "v_base": v_b,
+            "w_base": w_b,
+            "qdd": qdd,
+            "contact": contact,
+            "zmp": zmp,
+            "feet_base": feet_base,
+        }
+        return reward, terms, costs, eta
+
+    def _observe(self, noise: np.ndarray | None) -> np.ndarray:
+        s = self.state
+        rot = s.base_rot
+        obs = np.concatenate(
+            [
+                s.base_pos[:, 2:3],
+                matrix_to_euler(rot),
+                to_body(rot, s.base_lin_vel),
+                to_body(rot, s.base_ang_vel),
+                s.q,
+                self._action_hist.reshape(self.num_envs, -1),
+                self._qd_hist.reshape(self.num_envs, -1),
+                self.command,
+            ],
+            axis=1,
+        )
+        if noise is not None:
+            obs = obs + noise
+        return obs.astype(np.float32)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.sim.close()

@@ -1,0 +1,62 @@
+"""Per-episode draws of the paper's domain randomisation, and the per-step noise."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from gcpo_cli.env.config import EnvConfig
+from gcpo_cli.robot.description import N_LINKS, RobotDescription
+
+
+@dataclass
+class EpisodeDraw:
+    """What one environment instance runs with for one episode."""
+
+    robot: RobotDescription
+    gravity: float  # m/s^2
+    torque_scale: float  # s_t
+    k_damp: float  # complementary-filter gain on the policy output
+    control_dt: float  # s
+    command: np.ndarray  # (3,) forward, lateral, yaw rate
+    q0: np.ndarray  # (12,) initial joint positions
+
+
+def _uniform(rng: np.random.Generator, bounds: tuple[float, float] | None, default: float) -> float:
+    return default if bounds is None else float(rng.uniform(*bounds))
+
+
+def draw_episode(cfg: EnvConfig, rng: np.random.Generator, noise_scale: float) -> EpisodeDraw:
+    """Sample one episode's parameters. Draw order is fixed so a seed gives the same episode."""
+    r = cfg.randomization
+    robot = cfg.robot
+    if r.link_mass is not None or r.link_size is not None:
+        mass = rng.uniform(*r.link_mass, N_LINKS) if r.link_mass else np.ones(N_LINKS)
+        size = rng.uniform(*r.link_size, N_LINKS) if r.link_size else np.ones(N_LINKS)
+        robot = robot.scaled(mass, size)
+    gravity = cfg.gravity * _uniform(rng, r.gravity, 1.0)
+    torque_scale = _uniform(rng, r.torque_scale, 1.0)
+    k_damp = _uniform(rng, (1.0 - noise_scale / 4.0, 1.0) if r.actuator_damping else None, 1.0)
+    control_dt = _uniform(rng, r.control_dt, cfg.control_dt)
+    command = rng.uniform(cfg.command_low, cfg.command_high)
+    noise = cfg.initial_joint_noise
+    q0 = robot.nominal_q + rng.uniform(-noise, noise, 12)
+    return EpisodeDraw(robot, gravity, torque_scale, k_damp, control_dt, command, q0)
+
+
+def step_noise(
+    cfg: EnvConfig, rngs: list[np.random.Generator], noise_scale: float
+) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Observation (N, 109) and action (N, 12) noise for this step, or None where switched off.
+
+    One draw per instance from its own stream, so an instance's noise does not depend on how
+    many instances share its process.
+    """
+    r = cfg.randomization
+    if noise_scale <= 0 or (r.obs_std is None and r.action_std is None):
+        return None, None
+    z = np.stack([g.standard_normal(121) for g in rngs])
+    obs = None if r.obs_std is None else z[:, :109] * (r.obs_std * noise_scale)
+    act = None if r.action_std is None else z[:, 109:] * (r.action_std * noise_scale)
+    return obs, act

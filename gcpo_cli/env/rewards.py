@@ -1,0 +1,53 @@
+"""The seven reward terms of the paper's reward table, one function each, over batched arrays.
+
+Each returns the un-weighted term, shape (N,); the environment multiplies by its coefficient.
+Where the table leaves a detail open, the choice is stated in the docstring (see README).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def logistic_kernel(x: np.ndarray) -> np.ndarray:
+    """K(x) = 1 / (e^x + 2 + e^-x): 1/4 at x = 0, falling off symmetrically."""
+    x = np.clip(x, -50.0, 50.0)
+    return 1.0 / (np.exp(x) + 2.0 + np.exp(-x))
+
+
+def linear_velocity(v_base: np.ndarray, command: np.ndarray) -> np.ndarray:
+    """K(v_base - V_lin): kernel of the base-frame velocity error's norm, V_lin = (Vx, Vy, 0)."""
+    desired = np.concatenate([command[:, :2], np.zeros((len(command), 1))], axis=1)
+    return logistic_kernel(np.linalg.norm(v_base - desired, axis=1))
+
+
+def angular_velocity(w_base: np.ndarray, command: np.ndarray) -> np.ndarray:
+    """K(w_base - V_ang): kernel of the angular-velocity error's norm, V_ang = (0, 0, yaw rate)."""
+    desired = np.zeros_like(w_base)
+    desired[:, 2] = command[:, 2]
+    return logistic_kernel(np.linalg.norm(w_base - desired, axis=1))
+
+
+def torque(tau: np.ndarray) -> np.ndarray:
+    """||tau||^2 of the applied joint torques."""
+    return np.sum(tau * tau, axis=1)
+
+
+def foot_acceleration(foot_vel: np.ndarray, foot_vel_prev: np.ndarray) -> np.ndarray:
+    """sum_i ||v_foot,i,t - v_foot,i,t-1||^2, world frame."""
+    return np.sum((foot_vel - foot_vel_prev) ** 2, axis=(1, 2))
+
+
+def foot_slip(foot_vel: np.ndarray, contact: np.ndarray) -> np.ndarray:
+    """||v_foot||^2 summed over the feet in contact (a swinging foot does not slip)."""
+    return np.sum(np.sum(foot_vel * foot_vel, axis=2) * contact, axis=1)
+
+
+def smoothness(q: np.ndarray, q_prev: np.ndarray) -> np.ndarray:
+    """||J_t - J_t-1||^2 of the joint positions, as the table writes it."""
+    return np.sum((q - q_prev) ** 2, axis=1)
+
+
+def orientation(rpy: np.ndarray) -> np.ndarray:
+    """||O - (0, 0, O_z)||^2: roll^2 + pitch^2; heading is free."""
+    return rpy[:, 0] ** 2 + rpy[:, 1] ** 2

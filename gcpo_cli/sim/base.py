@@ -1,0 +1,74 @@
+"""What the environment needs from a physics engine, for a batch of robot instances.
+
+Everything above this interface is simulator-agnostic; a backend only moves bodies and reports
+their state as arrays with a leading batch dimension. Poses are of the base *link frame* (the
+URDF origin), not of the base's centre of mass.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from gcpo_cli.robot import RobotDescription
+
+
+@dataclass
+class SimState:
+    """State of every instance after a step; world frame unless named otherwise."""
+
+    base_pos: np.ndarray  # (N, 3)
+    base_quat: np.ndarray  # (N, 4) x, y, z, w
+    base_rot: np.ndarray  # (N, 3, 3) the same orientation as a body-to-world matrix
+    base_lin_vel: np.ndarray  # (N, 3) of the base link frame origin
+    base_ang_vel: np.ndarray  # (N, 3)
+    q: np.ndarray  # (N, 12)
+    qd: np.ndarray  # (N, 12)
+    foot_pos: np.ndarray  # (N, 4, 3) foot sphere centres
+    foot_vel: np.ndarray  # (N, 4, 3)
+    foot_force: np.ndarray  # (N, 4) summed normal contact force with the ground
+    com_pos: np.ndarray  # (N, 3) whole-body centre of mass
+    com_vel: np.ndarray  # (N, 3)
+
+
+class Simulator(Protocol):
+    """A batch of independent worlds, each holding one robot on flat ground."""
+
+    num_envs: int
+
+    def build(self, env_ids: np.ndarray, robots: list[RobotDescription]) -> None:
+        """(Re)create the robot of each listed instance from its description."""
+
+    def reset_state(
+        self,
+        env_ids: np.ndarray,
+        base_pos: np.ndarray,
+        base_quat: np.ndarray,
+        base_lin_vel: np.ndarray,
+        base_ang_vel: np.ndarray,
+        q: np.ndarray,
+        qd: np.ndarray,
+    ) -> None:
+        """Teleport the listed instances to a state; clears pending external forces."""
+
+    def set_gravity(self, env_ids: np.ndarray, gravity: np.ndarray) -> None:
+        """Gravity vectors (k, 3) in m/s^2."""
+
+    def set_time_step(self, env_ids: np.ndarray, dt: np.ndarray) -> None:
+        """Physics step (k,) in s."""
+
+    def apply_base_force(
+        self, env_ids: np.ndarray, force: np.ndarray, duration: np.ndarray
+    ) -> None:
+        """Push the base at its centre of mass with world forces (k, 3) N for (k,) s."""
+
+    def step(self, torques: np.ndarray) -> None:
+        """Apply joint torques (N, 12) and advance every instance by its time step."""
+
+    def read(self, env_ids: np.ndarray | None = None) -> SimState:
+        """The state of every instance, or of the listed ones."""
+
+    def close(self) -> None:
+        """Release the engine."""

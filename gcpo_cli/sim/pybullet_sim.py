@@ -1,0 +1,186 @@
+"""PyBullet backend: one DIRECT-mode physics client per instance, robot from generated URDF."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+import numpy as np
+import pybullet
+
+from gcpo_cli.robot import RobotDescription, to_urdf
+from gcpo_cli.rotations import quat_conjugate, quat_multiply, quat_to_matrix
+from gcpo_cli.sim.base import SimState
+
+_JOINT_LINKS = [leg * 4 + k for leg in range(4) for k in range(3)]  # revolute joints
+_FOOT_LINKS = [leg * 4 + 3 for leg in range(4)]  # fixed foot links
+_ALL_LINKS = list(range(16))
+
+
+class PyBulletSim:
+    """A batch of PyBullet worlds stepped one after another in this process."""
+
+    def __init__(
+        self, num_envs: int, robot: RobotDescription, foot_friction: float, ground_friction: float
+    ) -> None:
+        self.num_envs = num_envs
+        self._foot_friction = foot_friction
+        self._tmp = tempfile.TemporaryDirectory(prefix="gcpo_urdf_")
+        self._clients = [pybullet.connect(pybullet.DIRECT) for _ in range(num_envs)]
+        self._ground = []
+        for c in self._clients:
+            plane = pybullet.createCollisionShape(pybullet.GEOM_PLANE, physicsClientId=c)
+            ground = pybullet.createMultiBody(0, plane, physicsClientId=c)
+            pybullet.changeDynamics(ground, -1, lateralFriction=ground_friction, physicsClientId=c)
+            self._ground.append(ground)
+        self._bodies = [-1] * num_envs
+        self._link_mass = np.zeros((num_envs, 17))  # base + 16 links
+        self._base_inertial = np.zeros((num_envs, 3))  # base CoM in the base link frame
+        self._base_inertial_quat = np.tile([0.0, 0.0, 0.0, 1.0], (num_envs, 1))
+        self._push_force = np.zeros((num_envs, 3))
+        self._push_left = np.zeros(num_envs)
+        self._dt = np.full(num_envs, 1.0 / 240.0)
+        self.build(np.arange(num_envs), [robot] * num_envs)
+
+    def _urdf_path(self, robot: RobotDescription) -> str:
+        path = os.path.join(self._tmp.name, f"{robot.digest()}.urdf")
+        if not os.path.exists(path):
+            with open(path + ".tmp", "w") as f:
+                f.write(to_urdf(robot))
+            os.replace(path + ".tmp", path)
+        return path
+
+    def build(self, env_ids: np.ndarray, robots: list[RobotDescription]) -> None:
+        for i, robot in zip(env_ids, robots, strict=True):
+            c = self._clients[i]
+            if self._bodies[i] >= 0:
+                pybullet.removeBody(self._bodies[i], physicsClientId=c)
+            body = pybullet.loadURDF(
+                self._urdf_path(robot),
+                [0, 0, robot.nominal_base_height],
+                flags=pybullet.URDF_USE_INERTIA_FROM_FILE,
+                physicsClientId=c,
+            )
+            pybullet.changeDynamics(
+                body, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=c
+            )
+            for link in _FOOT_LINKS:
+                pybullet.changeDynamics(
+                    body, link, lateralFriction=self._foot_friction, physicsClientId=c
+                )
+            # Release PyBullet's default velocity motors so that only our torques act.
+            pybullet.setJointMotorControlArray(
+                body, _JOINT_LINKS, pybullet.VELOCITY_CONTROL, forces=[0.0] * 12, physicsClientId=c
+            )
+            info = pybullet.getDynamicsInfo(body, -1, physicsClientId=c)
+            self._base_inertial[i] = info[3]
+            self._base_inertial_quat[i] = info[4]
+            self._link_mass[i] = [
+                pybullet.getDynamicsInfo(body, j, physicsClientId=c)[0] for j in range(-1, 16)
+            ]
+            self._bodies[i] = body
+
+    def reset_state(self, env_ids, base_pos, base_quat, base_lin_vel, base_ang_vel, q, qd) -> None:
+        rot = quat_to_matrix(base_quat)
+        offset = np.einsum("nij,nj->ni", rot, self._base_inertial[env_ids])
+        com_pos = base_pos + offset
+        com_quat = quat_multiply(base_quat, self._base_inertial_quat[env_ids])
+        com_vel = base_lin_vel + np.cross(base_ang_vel, offset)
+        for k, i in enumerate(env_ids):
+            c, b = self._clients[i], self._bodies[i]
+            pybullet.resetBasePositionAndOrientation(b, com_pos[k], com_quat[k], physicsClientId=c)
+            pybullet.resetBaseVelocity(b, com_vel[k], base_ang_vel[k], physicsClientId=c)
+            for j, link in enumerate(_JOINT_LINKS):
+                pybullet.resetJointState(b, link, q[k, j], qd[k, j], physicsClientId=c)
+        self._push_left[env_ids] = 0.0
+
+    def set_gravity(self, env_ids, gravity) -> None:
+        for k, i in enumerate(env_ids):
+            pybullet.setGravity(*gravity[k], physicsClientId=self._clients[i])
+
+    def set_time_step(self, env_ids, dt) -> None:
+        for k, i in enumerate(env_ids):
+            pybullet.setTimeStep(float(dt[k]), physicsClientId=self._clients[i])
+        self._dt[env_ids] = dt
+
+    def apply_base_force(self, env_ids, force, duration) -> None:
+        self._push_force[env_ids] = force
+        self._push_left[env_ids] = duration
+
+    def step(self, torques: np.ndarray) -> None:
+        pushing = self._push_left > 0
+        for i, c in enumerate(self._clients):
+            b = self._bodies[i]
+            pybullet.setJointMotorControlArray(
+                b, _JOINT_LINKS, pybullet.TORQUE_CONTROL, forces=torques[i], physicsClientId=c
+            )
+            if pushing[i]:
+                pos = pybullet.getBasePositionAndOrientation(b, physicsClientId=c)[0]
+                pybullet.applyExternalForce(
+                    b, -1, self._push_force[i], pos, pybullet.WORLD_FRAME, physicsClientId=c
+                )
+            pybullet.stepSimulation(physicsClientId=c)
+        self._push_left = np.where(pushing, self._push_left - self._dt, self._push_left)
+
+    def read(self, env_ids: np.ndarray | None = None) -> SimState:
+        # One flat row of floats per instance, converted to an array once for the whole batch:
+        # the PyBullet getters return nested tuples, and per-field array writes cost more than
+        # the physics step itself.
+        ids = np.arange(self.num_envs) if env_ids is None else np.asarray(env_ids)
+        rows, foot_force = [], np.zeros((len(ids), 4))
+        for k, i in enumerate(ids):
+            c, b = self._clients[i], self._bodies[i]
+            pos, orn = pybullet.getBasePositionAndOrientation(b, physicsClientId=c)
+            lin, ang = pybullet.getBaseVelocity(b, physicsClientId=c)
+            joints = pybullet.getJointStates(b, _JOINT_LINKS, physicsClientId=c)
+            links = pybullet.getLinkStates(b, _ALL_LINKS, computeLinkVelocity=1, physicsClientId=c)
+            row = [*pos, *orn, *lin, *ang]
+            row += [s[0] for s in joints]
+            row += [s[1] for s in joints]
+            for s in links:  # link centre-of-mass positions and velocities
+                row += s[0]
+                row += s[6]
+            rows.append(row)
+            for cp in pybullet.getContactPoints(b, self._ground[i], physicsClientId=c):
+                if cp[3] % 4 == 3:  # a foot link
+                    foot_force[k, cp[3] // 4] += cp[9]
+        flat = np.array(rows)
+        com_base, quat_com, v_com_base, w = (
+            flat[:, 0:3],
+            flat[:, 3:7],
+            flat[:, 7:10],
+            flat[:, 10:13],
+        )
+        q, qd = flat[:, 13:25], flat[:, 25:37]
+        links = flat[:, 37:].reshape(len(ids), 16, 6)
+        link_pos, link_vel = links[:, :, :3], links[:, :, 3:]
+        base_quat = quat_multiply(quat_com, quat_conjugate(self._base_inertial_quat[ids]))
+        rot = quat_to_matrix(base_quat)
+        offset = np.einsum("nij,nj->ni", rot, self._base_inertial[ids])
+        mass = self._link_mass[ids]
+        total = mass.sum(axis=1, keepdims=True)
+        com_pos = (mass[:, :1] * com_base + np.einsum("nl,nlk->nk", mass[:, 1:], link_pos)) / total
+        com_vel = (
+            mass[:, :1] * v_com_base + np.einsum("nl,nlk->nk", mass[:, 1:], link_vel)
+        ) / total
+        return SimState(
+            base_pos=com_base - offset,
+            base_quat=base_quat,
+            base_rot=rot,
+            base_lin_vel=v_com_base - np.cross(w, offset),
+            base_ang_vel=w,
+            q=q,
+            qd=qd,
+            foot_pos=link_pos[:, _FOOT_LINKS],
+            foot_vel=link_vel[:, _FOOT_LINKS],
+            foot_force=foot_force,
+            com_pos=com_pos,
+            com_vel=com_vel,
+        )
+
+    def close(self) -> None:
+        for c in self._clients:
+            if pybullet.isConnected(c):
+                pybullet.disconnect(c)
+        self._clients = []
+        self._tmp.cleanup()
