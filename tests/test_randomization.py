@@ -8,7 +8,7 @@ import pytest
 
 from gcpo_cli.config import compose
 from gcpo_cli.env.factory import env_config
-from gcpo_cli.env.randomize import draw_episode, step_noise
+from gcpo_cli.env.randomize import StepNoise, draw_episode
 from gcpo_cli.errors import ConfigError
 from gcpo_cli.robot.description import N_LINKS
 from tests.conftest import make_batch
@@ -43,13 +43,15 @@ def test_randomisation_off_gives_the_nominal_episode(default_cfg):
 
 
 def test_noise_has_the_papers_standard_deviations(paper_cfg):
-    rngs = [np.random.default_rng(i) for i in range(4000)]
-    obs, act = step_noise(paper_cfg, rngs, 0.5)
+    noise = StepNoise(paper_cfg, np.random.SeedSequence(0).spawn(4000))
+    obs, act = noise.draw(0.5)
     expected = 0.5 * paper_cfg.randomization.obs_std
     np.testing.assert_allclose(obs.std(axis=0), expected, rtol=0.08, atol=1e-12)
     assert expected[0] == 0.01 and expected[1] == 0.05 and expected[30] == 0.0  # b_h, O, J^des
     np.testing.assert_allclose(act.std(axis=0), 0.5 * 0.04, rtol=0.08)
-    assert step_noise(paper_cfg, rngs, 0.0) == (None, None)
+    assert noise.draw(0.0) == (None, None)
+    later = np.stack([noise.draw(0.5)[1] for _ in range(200)])  # across block refills
+    np.testing.assert_allclose(later.std(axis=(0, 1)), 0.5 * 0.04, rtol=0.05)
 
 
 def test_rebuilt_robot_in_the_simulator_has_the_drawn_masses(paper_cfg):

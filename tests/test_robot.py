@@ -72,3 +72,43 @@ def test_pybullet_total_mass(default_cfg):
         assert np.isclose(total, robot.total_mass)
     finally:
         sim.close()
+
+
+def test_batched_kinematics_match_pybullet_link_states(default_cfg, rng):
+    """Feet, their velocities and the centre of mass against PyBullet's own link states."""
+    robot = default_cfg.robot.scaled(
+        rng.uniform(0.9, 1.1, N_LINKS), rng.uniform(0.95, 1.05, N_LINKS)
+    )
+    sim = PyBulletSim(1, robot, 0.8, 1.0)
+    try:
+        body, c = sim._bodies[0], sim._clients[0]
+        sim.set_gravity(np.array([0]), np.zeros((1, 3)))
+        rpy_quat = pybullet.getQuaternionFromEuler([0.2, -0.1, 0.5])
+        q = robot.nominal_q + rng.uniform(-0.4, 0.4, 12)
+        qd = rng.uniform(-3.0, 3.0, 12)
+        v, w = np.array([[0.3, -0.2, 0.1]]), np.array([[0.4, 0.5, -0.6]])
+        sim.reset_state(
+            np.array([0]),
+            np.array([[0.0, 0.0, 1.0]]),
+            np.array([rpy_quat]),
+            v,
+            w,
+            q[None],
+            qd[None],
+        )
+        state = sim.read()
+        links = pybullet.getLinkStates(
+            body, list(range(16)), computeLinkVelocity=1, physicsClientId=c
+        )
+        feet = [links[leg * 4 + 3] for leg in range(4)]
+        np.testing.assert_allclose(state.foot_pos[0], [f[0] for f in feet], atol=1e-6)
+        np.testing.assert_allclose(state.foot_vel[0], [f[6] for f in feet], atol=1e-5)
+        masses = [pybullet.getDynamicsInfo(body, j, physicsClientId=c)[0] for j in range(-1, 16)]
+        base_com = pybullet.getBasePositionAndOrientation(body, physicsClientId=c)[0]
+        base_vel = pybullet.getBaseVelocity(body, physicsClientId=c)[0]
+        points = np.array([base_com] + [s[0] for s in links])
+        vels = np.array([base_vel] + [s[6] for s in links])
+        np.testing.assert_allclose(state.com_pos[0], masses @ points / sum(masses), atol=1e-6)
+        np.testing.assert_allclose(state.com_vel[0], masses @ vels / sum(masses), atol=1e-5)
+    finally:
+        sim.close()

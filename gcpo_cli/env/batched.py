@@ -16,7 +16,7 @@ from gcpo_cli.env import constraints as C
 from gcpo_cli.env import rewards as R
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, REWARD_NAMES, RHO_NAMES, EnvConfig
 from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
-from gcpo_cli.env.randomize import EpisodeDraw, draw_episode, step_noise
+from gcpo_cli.env.randomize import EpisodeDraw, StepNoise, draw_episode
 from gcpo_cli.env.support import distance_to_support, zmp_cart_table
 from gcpo_cli.rotations import euler_to_quat, matrix_to_euler, to_body
 from gcpo_cli.sim.base import SimState
@@ -65,7 +65,7 @@ class BatchedANYmalEnv(VectorEnv):
         self.noise_scale = cfg.randomization.noise_scale
         self.reward_scale = cfg.curriculum_scale
         self.sim = PyBulletSim(num_envs, cfg.robot, cfg.foot_friction, cfg.ground_friction)
-        self._rngs = self._spawn(None)
+        self._spawn(None)
         n = num_envs
         self.draws: list[EpisodeDraw | None] = [None] * n
         self._gravity, self._torque_scale, self._k_damp, self._dt = (np.ones(n) for _ in range(4))
@@ -92,15 +92,18 @@ class BatchedANYmalEnv(VectorEnv):
             self.reward_scale = float(np.clip(reward_scale, 0.0, 1.0))
 
     # -- reset ---------------------------------------------------------------------------------
-    def _spawn(self, seed: int | None) -> list[np.random.Generator]:
-        streams = np.random.SeedSequence(seed).spawn(self._total)[self._offset :][: self.num_envs]
-        return [np.random.default_rng(s) for s in streams]
+    def _spawn(self, seed: int | None) -> None:
+        """Two streams per instance (episode draws, step noise) from the seed."""
+        mine = np.random.SeedSequence(seed).spawn(self._total)[self._offset :][: self.num_envs]
+        pairs = [s.spawn(2) for s in mine]
+        self._rngs = [np.random.default_rng(episode) for episode, _ in pairs]
+        self._noise = StepNoise(self.cfg, [noise for _, noise in pairs])
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         if seed is not None or self.state is None:
-            self._rngs = self._spawn(seed)
+            self._spawn(seed)
         self._reset_envs(np.arange(self.num_envs))
-        return self._observe(np.zeros((self.num_envs, OBS_DIM))), {}
+        return self._observe(None), {}
 
     def _reset_envs(self, ids: np.ndarray) -> None:
         draws = [draw_episode(self.cfg, self._rngs[i], self.noise_scale) for i in ids]
@@ -153,7 +156,7 @@ class BatchedANYmalEnv(VectorEnv):
             self.single_action_space.low,
             self.single_action_space.high,
         )
-        obs_noise, act_noise = step_noise(cfg, self._rngs, self.noise_scale)
+        obs_noise, act_noise = self._noise.draw(self.noise_scale)
         self._action_hist = np.roll(self._action_hist, 1, axis=1)
         self._action_hist[:, 0] = actions  # J^des_t: the policy output, before noise and filter
         target = actions if act_noise is None else actions + act_noise
@@ -164,8 +167,7 @@ class BatchedANYmalEnv(VectorEnv):
             self.torque = np.clip(
                 self._torque_scale[:, None] * pd, -cfg.torque_limit, cfg.torque_limit
             )
-            self.sim.step(self.torque)
-            s = self.state = self.sim.read()
+            s = self.state = self.sim.step(self.torque)
         self.steps += 1
         reward, terms, costs, eta = self._evaluate(s)
         self._qd_hist = np.roll(self._qd_hist, 1, axis=1)

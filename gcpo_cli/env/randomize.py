@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gcpo_cli.env.config import EnvConfig
+from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
 from gcpo_cli.robot.description import N_LINKS, RobotDescription
 
 
@@ -45,18 +46,32 @@ def draw_episode(cfg: EnvConfig, rng: np.random.Generator, noise_scale: float) -
     return EpisodeDraw(robot, gravity, torque_scale, k_damp, control_dt, command, q0)
 
 
-def step_noise(
-    cfg: EnvConfig, rngs: list[np.random.Generator], noise_scale: float
-) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """Observation (N, 109) and action (N, 12) noise for this step, or None where switched off.
+class StepNoise:
+    """Observation (N, 109) and action (N, 12) noise, drawn ahead in blocks of steps.
 
-    One draw per instance from its own stream, so an instance's noise does not depend on how
-    many instances share its process.
+    Each instance draws from its own stream, so its noise does not depend on how many
+    instances share its process; drawing 64 steps at a time keeps the per-step cost to one
+    array slice instead of one generator call per instance.
     """
-    r = cfg.randomization
-    if noise_scale <= 0 or (r.obs_std is None and r.action_std is None):
-        return None, None
-    z = np.stack([g.standard_normal(121) for g in rngs])
-    obs = None if r.obs_std is None else z[:, :109] * (r.obs_std * noise_scale)
-    act = None if r.action_std is None else z[:, 109:] * (r.action_std * noise_scale)
-    return obs, act
+
+    BLOCK = 64
+
+    def __init__(self, cfg: EnvConfig, streams: list[np.random.SeedSequence]) -> None:
+        r = cfg.randomization
+        self._obs_std, self._act_std = r.obs_std, r.action_std
+        self._rngs = [np.random.default_rng(s) for s in streams]
+        self._block = np.empty((len(streams), self.BLOCK, OBS_DIM + ACTION_DIM))
+        self._cursor = self.BLOCK
+
+    def draw(self, noise_scale: float) -> tuple[np.ndarray | None, np.ndarray | None]:
+        if noise_scale <= 0 or (self._obs_std is None and self._act_std is None):
+            return None, None
+        if self._cursor == self.BLOCK:
+            for i, g in enumerate(self._rngs):
+                self._block[i] = g.standard_normal((self.BLOCK, OBS_DIM + ACTION_DIM))
+            self._cursor = 0
+        z = self._block[:, self._cursor]
+        self._cursor += 1
+        obs = None if self._obs_std is None else z[:, :OBS_DIM] * (self._obs_std * noise_scale)
+        act = None if self._act_std is None else z[:, OBS_DIM:] * (self._act_std * noise_scale)
+        return obs, act

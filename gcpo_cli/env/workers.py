@@ -1,14 +1,17 @@
 """Spread a batched environment over worker processes, one batch of simulators in each.
 
-The parent sends each worker its slice of the actions and concatenates what comes back; every
-worker runs a :class:`BatchedANYmalEnv` over its share of the instances, so the per-step work
-inside a worker stays batched and the processes use every core.
+Every worker runs a :class:`BatchedANYmalEnv` over its share of the instances, so the per-step
+work inside a worker stays batched and the processes use every core. Actions and results travel
+through one shared-memory table (a row per instance), so a step costs each worker a few bytes
+on its pipe instead of pickling arrays; only termination causes (strings) go through the pipe.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
 from multiprocessing.connection import Connection
+from multiprocessing.shared_memory import SharedMemory
 from typing import Any
 
 import gymnasium as gym
@@ -16,72 +19,128 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 from gcpo_cli.env.batched import action_space, observation_space
-from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES
+from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, EnvConfig
+from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
+
+# Columns of the shared result table, in order; "terms" has one column per reward term.
+_FIXED = [
+    ("obs", OBS_DIM),
+    ("reward", 1),
+    ("terminated", 1),
+    ("truncated", 1),
+    ("costs", len(KAPPA_NAMES)),
+    ("eta", len(ETA_NAMES)),
+    ("final_obs", OBS_DIM),
+    ("_final_obs", 1),
+]
 
 
-def _worker(conn: Connection, plain_cfg: dict, num_envs: int, offset: int, total: int) -> None:
-    import os
+def _columns(term_names: list[str]) -> dict[str, slice]:
+    out, start = {}, 0
+    for name, size in [*_FIXED, ("terms", len(term_names))]:
+        out[name] = slice(start, start + size)
+        start += size
+    return out
 
+
+def reward_term_names(cfg: EnvConfig) -> list[str]:
+    """The keys of ``info['reward_terms']`` for this config, in a fixed order."""
+    from gcpo_cli.env.config import REWARD_NAMES, RHO_NAMES
+
+    names = list(REWARD_NAMES)
+    if cfg.constraints.rho_enabled:
+        names += [f"rho_{n}" for n in RHO_NAMES]
+    if cfg.constraints.recovery_enabled:
+        names.append("recovery")
+    return names
+
+
+class _Shard:
+    """One batch of instances writing its results into its rows of the shared table."""
+
+    def __init__(
+        self, cfg: EnvConfig, rows: slice, total: int, actions: np.ndarray, table: np.ndarray
+    ) -> None:
+        from gcpo_cli.env.batched import BatchedANYmalEnv
+
+        self.names = reward_term_names(cfg)
+        self.cols = _columns(self.names)
+        self.actions, self.table = actions[rows], table[rows]
+        self.env = BatchedANYmalEnv(
+            cfg, rows.stop - rows.start, env_offset=rows.start, total_envs=total
+        )
+
+    def step(self) -> dict[int, str]:
+        """Step, write the results, and return the termination causes by row."""
+        t, c = self.table, self.cols
+        obs, reward, term, trunc, info = self.env.step(self.actions)
+        t[:, c["obs"]] = obs
+        t[:, c["reward"]] = reward[:, None]
+        t[:, c["terminated"]] = term[:, None]
+        t[:, c["truncated"]] = trunc[:, None]
+        t[:, c["costs"]] = info["costs"]
+        t[:, c["eta"]] = info["eta"]
+        t[:, c["terms"]] = np.stack([info["reward_terms"][n] for n in self.names], 1)
+        done = info.get("_final_obs")
+        t[:, c["_final_obs"]] = 0.0 if done is None else done[:, None]
+        if done is not None:
+            t[:, c["final_obs"]] = info["final_obs"]
+        return {int(i): info["termination_cause"][i] for i in np.flatnonzero(term)}
+
+    def reset(self, seed: int | None) -> None:
+        self.table[:, self.cols["obs"]], _ = self.env.reset(seed=seed)
+
+    def close(self) -> None:
+        self.env.close()
+        del self.actions, self.table
+
+
+def _worker(conn: Connection, plain_cfg: dict, rows: slice, total: int, shm_names: tuple) -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    from gcpo_cli.env.batched import BatchedANYmalEnv
-    from gcpo_cli.env.config import EnvConfig
-
-    env = BatchedANYmalEnv(
-        EnvConfig.from_config(plain_cfg), num_envs, env_offset=offset, total_envs=total
+    cfg = EnvConfig.from_config(plain_cfg)
+    width = _columns(reward_term_names(cfg))["terms"].stop
+    act_shm, res_shm = SharedMemory(shm_names[0]), SharedMemory(shm_names[1])
+    shard = _Shard(
+        cfg,
+        rows,
+        total,
+        np.ndarray((total, ACTION_DIM), np.float64, act_shm.buf),
+        np.ndarray((total, width), np.float64, res_shm.buf),
     )
     try:
         while True:
             command, payload = conn.recv()
             if command == "step":
-                conn.send(env.step(payload))
+                conn.send(shard.step())
             elif command == "reset":
-                conn.send(env.reset(seed=payload))
+                shard.reset(payload)
+                conn.send(None)
             elif command == "curriculum":
-                env.set_curriculum(*payload)
+                shard.env.set_curriculum(*payload)
                 conn.send(None)
             elif command == "close":
                 break
     except KeyboardInterrupt:
         pass
     finally:
-        env.close()
+        shard.close()
+        act_shm.close()
+        res_shm.close()
         conn.close()
 
 
-def _merge(parts: list[Any]) -> Any:
-    """Concatenate per-worker results along the batch axis, recursing into dicts."""
-    first = parts[0]
-    if isinstance(first, dict):
-        keys = set().union(*(p.keys() for p in parts))
-        return {
-            k: _merge([p[k] for p in parts])
-            if all(k in p for p in parts)
-            else _merge_partial(parts, k)
-            for k in keys
-        }
-    return np.concatenate(parts, axis=0)
-
-
-def _merge_partial(parts: list[dict], key: str) -> np.ndarray:
-    """A key only some workers returned (final_obs and its mask): the rest fill with zeros."""
-    ref = next(p[key] for p in parts if key in p)
-    chunks = []
-    for p in parts:
-        n = len(p["costs"])
-        chunks.append(p[key] if key in p else np.zeros((n, *ref.shape[1:]), ref.dtype))
-    return np.concatenate(chunks, axis=0)
-
-
 class ProcessVectorEnv(VectorEnv):
-    """``num_envs`` instances over ``workers`` processes, with the batched env's API."""
+    """``num_envs`` instances over ``workers`` processes, with the batched env's API.
+
+    The first share of instances is stepped in this process while the other ``workers - 1``
+    step theirs, so no core waits on a process that only gathers results.
+    """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP}
     cost_names = KAPPA_NAMES
     eta_names = ETA_NAMES
 
     def __init__(self, plain_cfg: dict, num_envs: int, workers: int) -> None:
-        from gcpo_cli.env.config import EnvConfig
-
         cfg = EnvConfig.from_config(plain_cfg)
         self.num_envs = num_envs
         self.single_observation_space = observation_space()
@@ -90,26 +149,43 @@ class ProcessVectorEnv(VectorEnv):
             self.single_observation_space, num_envs
         )
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
+        self._term_names = reward_term_names(cfg)
+        self._cols = _columns(self._term_names)
+        width = self._cols["terms"].stop
+        self._act_shm = SharedMemory(create=True, size=num_envs * ACTION_DIM * 8)
+        self._res_shm = SharedMemory(create=True, size=num_envs * width * 8)
+        self._actions = np.ndarray((num_envs, ACTION_DIM), np.float64, self._act_shm.buf)
+        self._table = np.ndarray((num_envs, width), np.float64, self._res_shm.buf)
         sizes = [num_envs // workers + (1 if w < num_envs % workers else 0) for w in range(workers)]
-        self._bounds = np.cumsum([0, *sizes])
+        bounds = np.cumsum([0, *sizes])
+        self._offsets = bounds[:-1]
         ctx = mp.get_context("spawn")
         self._conns, self._procs = [], []
-        for w in range(workers):
+        shm_names = (self._act_shm.name, self._res_shm.name)
+        for w in range(1, workers):
             parent, child = ctx.Pipe()
+            rows = slice(int(bounds[w]), int(bounds[w + 1]))
             proc = ctx.Process(
-                target=_worker,
-                daemon=True,
-                args=(child, plain_cfg, sizes[w], int(self._bounds[w]), num_envs),
+                target=_worker, daemon=True, args=(child, plain_cfg, rows, num_envs, shm_names)
             )
             proc.start()
             child.close()
             self._conns.append(parent)
             self._procs.append(proc)
+        self._local = _Shard(cfg, slice(0, int(bounds[1])), num_envs, self._actions, self._table)
 
-    def _call(self, command: str, payloads: list) -> list:
-        for conn, payload in zip(self._conns, payloads, strict=True):
+    def _call(self, command: str, payload: Any = None) -> list:
+        """Send a command to the workers, run it on the local shard, gather the replies."""
+        for conn in self._conns:
             conn.send((command, payload))
-        results = []
+        if command == "step":
+            results = [self._local.step()]
+        elif command == "reset":
+            results = [self._local.reset(payload)]
+        elif command == "curriculum":
+            results = [self._local.env.set_curriculum(*payload)]
+        else:
+            results = []
         for w, conn in enumerate(self._conns):
             try:
                 results.append(conn.recv())
@@ -121,18 +197,36 @@ class ProcessVectorEnv(VectorEnv):
         return results
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        results = self._call("reset", [seed] * len(self._conns))
-        return np.concatenate([obs for obs, _ in results]), {}
+        self._call("reset", seed)
+        return self._table[:, self._cols["obs"]].astype(np.float32), {}
 
     def step(self, actions: np.ndarray):
-        actions = np.asarray(actions)
-        chunks = [actions[a:b] for a, b in zip(self._bounds[:-1], self._bounds[1:], strict=True)]
-        results = self._call("step", chunks)
-        obs, rew, term, trunc = (np.concatenate([r[k] for r in results]) for k in range(4))
-        return obs, rew, term, trunc, _merge([r[4] for r in results])
+        self._actions[:] = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, ACTION_DIM)
+        per_worker = self._call("step")
+        t, c = self._table.copy(), self._cols
+        causes = np.full(self.num_envs, "", dtype=object)
+        for offset, found in zip(self._offsets, per_worker, strict=True):
+            for i, cause in found.items():
+                causes[offset + i] = cause
+        info: dict[str, Any] = {
+            "costs": t[:, c["costs"]],
+            "reward_terms": {n: t[:, c["terms"].start + k] for k, n in enumerate(self._term_names)},
+            "eta": t[:, c["eta"]].astype(bool),
+            "termination_cause": causes,
+        }
+        done = t[:, c["_final_obs"].start].astype(bool)
+        if done.any():
+            info["final_obs"], info["_final_obs"] = t[:, c["final_obs"]].astype(np.float32), done
+        return (
+            t[:, c["obs"]].astype(np.float32),
+            t[:, c["reward"].start].astype(np.float32),
+            t[:, c["terminated"].start].astype(bool),
+            t[:, c["truncated"].start].astype(bool),
+            info,
+        )
 
     def set_curriculum(self, noise_scale: float | None = None, reward_scale: float | None = None):
-        self._call("curriculum", [(noise_scale, reward_scale)] * len(self._conns))
+        self._call("curriculum", (noise_scale, reward_scale))
 
     def close_extras(self, **kwargs: Any) -> None:
         for conn in self._conns:
@@ -144,3 +238,8 @@ class ProcessVectorEnv(VectorEnv):
             proc.join(timeout=5)
             if proc.is_alive():
                 proc.terminate()
+        self._local.close()
+        del self._actions, self._table
+        for shm in (self._act_shm, self._res_shm):
+            shm.close()
+            shm.unlink()

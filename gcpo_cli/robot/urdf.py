@@ -14,15 +14,15 @@ _CYL_ALONG_Y = (math.pi / 2, 0.0, 0.0)
 
 
 def _v(x) -> str:
-    return " ".join(f"{float(c):.6g}" for c in x)
+    return " ".join(f"{float(c):.9g}" for c in x)
 
 
 def _inertial(mass: float, com: np.ndarray, inertia: np.ndarray) -> str:
     ixx, iyy, izz, ixy, ixz, iyz = (float(c) for c in inertia)
     return (
-        f'<inertial><origin xyz="{_v(com)}" rpy="0 0 0"/><mass value="{mass:.6g}"/>'
-        f'<inertia ixx="{ixx:.6g}" iyy="{iyy:.6g}" izz="{izz:.6g}" ixy="{ixy:.6g}" '
-        f'ixz="{ixz:.6g}" iyz="{iyz:.6g}"/></inertial>'
+        f'<inertial><origin xyz="{_v(com)}" rpy="0 0 0"/><mass value="{mass:.9g}"/>'
+        f'<inertia ixx="{ixx:.9g}" iyy="{iyy:.9g}" izz="{izz:.9g}" ixy="{ixy:.9g}" '
+        f'ixz="{ixz:.9g}" iyz="{iyz:.9g}"/></inertial>'
     )
 
 
@@ -38,7 +38,7 @@ def _box(size, scale: float) -> str:
 
 
 def _cylinder(radius: float, length: float, scale: float) -> str:
-    return f'<cylinder radius="{radius * scale:.6g}" length="{length * scale:.6g}"/>'
+    return f'<cylinder radius="{radius * scale:.9g}" length="{length * scale:.9g}"/>'
 
 
 def _along(direction: np.ndarray) -> tuple[float, float, float]:
@@ -102,7 +102,7 @@ def to_urdf(robot: RobotDescription) -> str:
                 f'effort="{lim["effort"]}" velocity="{lim["velocity"]}"/>'
                 f'<dynamics damping="0" friction="0"/></joint>'
             )
-        foot_sphere = _collision(f'<sphere radius="{robot.foot_radius:.6g}"/>', (0, 0, 0))
+        foot_sphere = _collision(f'<sphere radius="{robot.foot_radius:.9g}"/>', (0, 0, 0))
         parts.append(
             f'<link name="{leg.name}_FOOT">'
             f'<inertial><origin xyz="0 0 0"/><mass value="0"/>'

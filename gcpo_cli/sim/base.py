@@ -64,8 +64,8 @@ class Simulator(Protocol):
     ) -> None:
         """Push the base at its centre of mass with world forces (k, 3) N for (k,) s."""
 
-    def step(self, torques: np.ndarray) -> None:
-        """Apply joint torques (N, 12) and advance every instance by its time step."""
+    def step(self, torques: np.ndarray) -> SimState:
+        """Apply torques (N, 12), advance every instance by its time step, return the state."""
 
     def read(self, env_ids: np.ndarray | None = None) -> SimState:
         """The state of every instance, or of the listed ones."""

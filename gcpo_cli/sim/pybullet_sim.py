@@ -8,13 +8,12 @@ import tempfile
 import numpy as np
 import pybullet
 
-from gcpo_cli.robot import RobotDescription, to_urdf
+from gcpo_cli.robot import RobotDescription, kinematics, to_urdf
 from gcpo_cli.rotations import quat_conjugate, quat_multiply, quat_to_matrix
 from gcpo_cli.sim.base import SimState
 
 _JOINT_LINKS = [leg * 4 + k for leg in range(4) for k in range(3)]  # revolute joints
 _FOOT_LINKS = [leg * 4 + 3 for leg in range(4)]  # fixed foot links
-_ALL_LINKS = list(range(16))
 
 
 class PyBulletSim:
@@ -34,7 +33,7 @@ class PyBulletSim:
             pybullet.changeDynamics(ground, -1, lateralFriction=ground_friction, physicsClientId=c)
             self._ground.append(ground)
         self._bodies = [-1] * num_envs
-        self._link_mass = np.zeros((num_envs, 17))  # base + 16 links
+        self._geometry = kinematics.Geometry.of([robot] * num_envs)
         self._base_inertial = np.zeros((num_envs, 3))  # base CoM in the base link frame
         self._base_inertial_quat = np.tile([0.0, 0.0, 0.0, 1.0], (num_envs, 1))
         self._push_force = np.zeros((num_envs, 3))
@@ -75,9 +74,7 @@ class PyBulletSim:
             info = pybullet.getDynamicsInfo(body, -1, physicsClientId=c)
             self._base_inertial[i] = info[3]
             self._base_inertial_quat[i] = info[4]
-            self._link_mass[i] = [
-                pybullet.getDynamicsInfo(body, j, physicsClientId=c)[0] for j in range(-1, 16)
-            ]
+            self._geometry.set([i], [robot])
             self._bodies[i] = body
 
     def reset_state(self, env_ids, base_pos, base_quat, base_lin_vel, base_ang_vel, q, qd) -> None:
@@ -85,7 +82,7 @@ class PyBulletSim:
         offset = np.einsum("nij,nj->ni", rot, self._base_inertial[env_ids])
         com_pos = base_pos + offset
         com_quat = quat_multiply(base_quat, self._base_inertial_quat[env_ids])
-        com_vel = base_lin_vel + np.cross(base_ang_vel, offset)
+        com_vel = base_lin_vel + kinematics.cross(base_ang_vel, offset)
         for k, i in enumerate(env_ids):
             c, b = self._clients[i], self._bodies[i]
             pybullet.resetBasePositionAndOrientation(b, com_pos[k], com_quat[k], physicsClientId=c)
@@ -107,12 +104,15 @@ class PyBulletSim:
         self._push_force[env_ids] = force
         self._push_left[env_ids] = duration
 
-    def step(self, torques: np.ndarray) -> None:
+    def step(self, torques: np.ndarray) -> SimState:
+        # Each world is stepped and read back at once, while its data is still in cache.
         pushing = self._push_left > 0
+        rows, foot_force = [], np.zeros((self.num_envs, 4))
+        per_env = torques.tolist()  # PyBullet reads Python lists several times faster than rows
         for i, c in enumerate(self._clients):
             b = self._bodies[i]
             pybullet.setJointMotorControlArray(
-                b, _JOINT_LINKS, pybullet.TORQUE_CONTROL, forces=torques[i], physicsClientId=c
+                b, _JOINT_LINKS, pybullet.TORQUE_CONTROL, forces=per_env[i], physicsClientId=c
             )
             if pushing[i]:
                 pos = pybullet.getBasePositionAndOrientation(b, physicsClientId=c)[0]
@@ -120,30 +120,34 @@ class PyBulletSim:
                     b, -1, self._push_force[i], pos, pybullet.WORLD_FRAME, physicsClientId=c
                 )
             pybullet.stepSimulation(physicsClientId=c)
+            rows.append(self._query(i, foot_force[i]))
         self._push_left = np.where(pushing, self._push_left - self._dt, self._push_left)
+        return self._state(rows, foot_force, None)
 
     def read(self, env_ids: np.ndarray | None = None) -> SimState:
-        # One flat row of floats per instance, converted to an array once for the whole batch:
-        # the PyBullet getters return nested tuples, and per-field array writes cost more than
-        # the physics step itself.
         ids = np.arange(self.num_envs) if env_ids is None else np.asarray(env_ids)
-        rows, foot_force = [], np.zeros((len(ids), 4))
-        for k, i in enumerate(ids):
-            c, b = self._clients[i], self._bodies[i]
-            pos, orn = pybullet.getBasePositionAndOrientation(b, physicsClientId=c)
-            lin, ang = pybullet.getBaseVelocity(b, physicsClientId=c)
-            joints = pybullet.getJointStates(b, _JOINT_LINKS, physicsClientId=c)
-            links = pybullet.getLinkStates(b, _ALL_LINKS, computeLinkVelocity=1, physicsClientId=c)
-            row = [*pos, *orn, *lin, *ang]
-            row += [s[0] for s in joints]
-            row += [s[1] for s in joints]
-            for s in links:  # link centre-of-mass positions and velocities
-                row += s[0]
-                row += s[6]
-            rows.append(row)
-            for cp in pybullet.getContactPoints(b, self._ground[i], physicsClientId=c):
-                if cp[3] % 4 == 3:  # a foot link
-                    foot_force[k, cp[3] // 4] += cp[9]
+        foot_force = np.zeros((len(ids), 4))
+        rows = [self._query(i, foot_force[k]) for k, i in enumerate(ids)]
+        return self._state(rows, foot_force, env_ids)
+
+    def _query(self, i: int, foot_force: np.ndarray) -> tuple:
+        """Base pose and twist, joint states (one flat tuple) and the feet's contact forces.
+
+        Only these come from the engine; feet and the centre of mass follow from the
+        description's kinematics, batched (robot.kinematics), which matches PyBullet's own link
+        states to 1e-6 and costs far less than querying them.
+        """
+        c, b = self._clients[i], self._bodies[i]
+        pos, orn = pybullet.getBasePositionAndOrientation(b, physicsClientId=c)
+        lin, ang = pybullet.getBaseVelocity(b, physicsClientId=c)
+        q, qd, _, _ = zip(*pybullet.getJointStates(b, _JOINT_LINKS, physicsClientId=c), strict=True)
+        for cp in pybullet.getContactPoints(b, self._ground[i], physicsClientId=c):
+            if cp[3] % 4 == 3:  # a foot link
+                foot_force[cp[3] // 4] += cp[9]
+        return pos + orn + lin + ang + q + qd
+
+    def _state(self, rows: list[tuple], foot_force: np.ndarray, env_ids) -> SimState:
+        ids = np.arange(self.num_envs) if env_ids is None else np.asarray(env_ids)
         flat = np.array(rows)
         com_base, quat_com, v_com_base, w = (
             flat[:, 0:3],
@@ -152,30 +156,29 @@ class PyBulletSim:
             flat[:, 10:13],
         )
         q, qd = flat[:, 13:25], flat[:, 25:37]
-        links = flat[:, 37:].reshape(len(ids), 16, 6)
-        link_pos, link_vel = links[:, :, :3], links[:, :, 3:]
         base_quat = quat_multiply(quat_com, quat_conjugate(self._base_inertial_quat[ids]))
         rot = quat_to_matrix(base_quat)
         offset = np.einsum("nij,nj->ni", rot, self._base_inertial[ids])
-        mass = self._link_mass[ids]
-        total = mass.sum(axis=1, keepdims=True)
-        com_pos = (mass[:, :1] * com_base + np.einsum("nl,nlk->nk", mass[:, 1:], link_pos)) / total
-        com_vel = (
-            mass[:, :1] * v_com_base + np.einsum("nl,nlk->nk", mass[:, 1:], link_vel)
-        ) / total
+        base_pos = com_base - offset
+        base_vel = v_com_base - kinematics.cross(w, offset)
+        geom = self._geometry if env_ids is None else self._geometry.subset(ids)
+        legs = kinematics.legs(geom, q, qd)
+        rot_t = rot.transpose(0, 2, 1)
+        feet, feet_vel = legs.feet @ rot_t, legs.feet_vel @ rot_t
+        com, com_vel = (legs.com[:, None] @ rot_t)[:, 0], (legs.com_vel[:, None] @ rot_t)[:, 0]
         return SimState(
-            base_pos=com_base - offset,
+            base_pos=base_pos,
             base_quat=base_quat,
             base_rot=rot,
-            base_lin_vel=v_com_base - np.cross(w, offset),
+            base_lin_vel=base_vel,
             base_ang_vel=w,
             q=q,
             qd=qd,
-            foot_pos=link_pos[:, _FOOT_LINKS],
-            foot_vel=link_vel[:, _FOOT_LINKS],
+            foot_pos=base_pos[:, None, :] + feet,
+            foot_vel=base_vel[:, None, :] + kinematics.cross(w[:, None, :], feet) + feet_vel,
             foot_force=foot_force,
-            com_pos=com_pos,
-            com_vel=com_vel,
+            com_pos=base_pos + com,
+            com_vel=base_vel + kinematics.cross(w, com) + com_vel,
         )
 
     def close(self) -> None:
