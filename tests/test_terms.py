@@ -125,3 +125,48 @@ def test_recovery_reward_on_return_to_feasible():
     prev = np.array([[0.5, 0.0, 0.3, 0.0, 1.0]])
     now = np.array([[0.0, 0.0, 0.1, 0.0, 0.0]])  # terms 0 and 4 recovered, term 2 still violated
     assert C.recovery_reward(now, prev, bonus)[0] == pytest.approx(17.0)
+
+
+def _cross(a, b) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def _hull_distance_reference(p: np.ndarray, pts: np.ndarray) -> float:
+    """Distance from p to the convex hull of pts, by the monotone chain and half-planes."""
+    if len(pts) == 0:
+        return np.inf
+    pts = sorted(map(tuple, pts))
+    if len(pts) == 1:
+        return float(np.linalg.norm(p - pts[0]))
+
+    def half(points):
+        out = []
+        for q in points:
+            while (
+                len(out) >= 2
+                and _cross(np.subtract(out[-1], out[-2]), np.subtract(q, out[-2])) <= 0
+            ):
+                out.pop()
+            out.append(q)
+        return out
+
+    hull = half(pts)[:-1] + half(pts[::-1])[:-1]
+    edges = list(zip(hull, hull[1:] + hull[:1], strict=True))
+    if len(hull) >= 3 and all(_cross(np.subtract(b, a), p - a) >= 0 for a, b in edges):
+        return 0.0
+    best = np.inf
+    for a, b in edges if len(hull) >= 2 else []:
+        a, b = np.asarray(a), np.asarray(b)
+        t = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0, 1)
+        best = min(best, float(np.linalg.norm(p - (a + t * (b - a)))))
+    return best
+
+
+def test_support_distance_matches_a_reference_hull(rng):
+    n = 400
+    feet = rng.uniform(-0.5, 0.5, (n, 4, 2))
+    contact = rng.random((n, 4)) < 0.7
+    points = rng.uniform(-0.7, 0.7, (n, 2))
+    got = distance_to_support(points, feet, contact)
+    expected = [_hull_distance_reference(points[k], feet[k][contact[k]]) for k in range(n)]
+    np.testing.assert_allclose(got, expected, atol=1e-9)

@@ -157,7 +157,7 @@ class BatchedANYmalEnv(VectorEnv):
             self.single_action_space.high,
         )
         obs_noise, act_noise = self._noise.draw(self.noise_scale)
-        self._action_hist = np.roll(self._action_hist, 1, axis=1)
+        self._action_hist[:, 1:] = self._action_hist[:, :-1]
         self._action_hist[:, 0] = actions  # J^des_t: the policy output, before noise and filter
         target = actions if act_noise is None else actions + act_noise
         k = self._k_damp[:, None]
@@ -170,7 +170,7 @@ class BatchedANYmalEnv(VectorEnv):
             s = self.state = self.sim.step(self.torque)
         self.steps += 1
         reward, terms, costs, eta = self._evaluate(s)
-        self._qd_hist = np.roll(self._qd_hist, 1, axis=1)
+        self._qd_hist[:, 1:] = self._qd_hist[:, :-1]
         self._qd_hist[:, 0] = s.qd
         self._q_prev = s.q.copy()
         self._foot_vel_prev = s.foot_vel.copy()

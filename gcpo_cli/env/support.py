@@ -2,12 +2,7 @@
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
-
-_TRIANGLES = np.array(list(itertools.combinations(range(4), 3)))  # (4, 3)
-_PAIRS = np.array(list(itertools.combinations(range(4), 2)) + [(i, i) for i in range(4)])
 
 
 def zmp_cart_table(com: np.ndarray, com_acc: np.ndarray, gravity: np.ndarray) -> np.ndarray:
@@ -20,30 +15,42 @@ def zmp_cart_table(com: np.ndarray, com_acc: np.ndarray, gravity: np.ndarray) ->
     return com[:, :2] - (com[:, 2] / denom)[:, None] * com_acc[:, :2]
 
 
-def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+_PAIRS = ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
+# Each triangle as three directed edges, written with the pair index and a sign (i<j pairs).
+_TRIANGLE_EDGES = (
+    ((0, 1), (3, 1), (1, -1)),
+    ((0, 1), (4, 1), (2, -1)),
+    ((1, 1), (5, 1), (2, -1)),
+    ((3, 1), (5, 1), (4, -1)),
+)
+_TRIANGLE_FEET = ((0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3))
 
 
 def distance_to_support(point: np.ndarray, feet_xy: np.ndarray, contact: np.ndarray) -> np.ndarray:
     """Distance (N,) from a ground point (N, 2) to the convex hull of the feet in contact.
 
-    0 inside. The hull is the union of the triangles of contact feet (Caratheodory), and outside
-    it the nearest hull point lies on a segment between two contact feet, so both are exact with
-    fixed index sets. No foot in contact gives +inf.
+    0 inside. The hull is the union of the triangles of contact feet (Caratheodory): the point
+    is inside one when the cross products d_i x d_j (d_i = foot_i - point) around it share a
+    sign. Outside, the nearest hull point lies on a segment between two contact feet or on a
+    foot. Both are exact with fixed index sets. No foot in contact gives +inf.
     """
-    a, b, c = (feet_xy[:, _TRIANGLES[:, k]] for k in range(3))  # (N, 4, 2)
-    p = point[:, None, :]
-    d1, d2, d3 = _cross2(b - a, p - a), _cross2(c - b, p - b), _cross2(a - c, p - c)
-    inside_tri = ((d1 >= 0) & (d2 >= 0) & (d3 >= 0)) | ((d1 <= 0) & (d2 <= 0) & (d3 <= 0))
-    area = np.abs(_cross2(b - a, c - a)) > 1e-12
-    tri_ok = contact[:, _TRIANGLES].all(axis=2) & area
-    inside = np.any(inside_tri & tri_ok, axis=1)
-
-    s, e = feet_xy[:, _PAIRS[:, 0]], feet_xy[:, _PAIRS[:, 1]]  # (N, 10, 2)
-    seg = e - s
-    length2 = np.sum(seg * seg, axis=2)
-    t = np.clip(np.sum((p - s) * seg, axis=2) / np.maximum(length2, 1e-12), 0.0, 1.0)
-    dist = np.linalg.norm(p - (s + t[..., None] * seg), axis=2)
-    pair_ok = contact[:, _PAIRS[:, 0]] & contact[:, _PAIRS[:, 1]]
-    nearest = np.min(np.where(pair_ok, dist, np.inf), axis=1)
+    d = feet_xy - point[:, None, :]  # (N, 4, 2)
+    i, j = np.array(_PAIRS).T
+    di, dj = d[:, i], d[:, j]  # (N, 6, 2)
+    cross = di[..., 0] * dj[..., 1] - di[..., 1] * dj[..., 0]  # (N, 6)
+    inside = np.zeros(len(point), dtype=bool)
+    for edges, feet in zip(_TRIANGLE_EDGES, _TRIANGLE_FEET, strict=True):
+        signed = [cross[:, k] * sign for k, sign in edges]
+        same = ((signed[0] >= 0) & (signed[1] >= 0) & (signed[2] >= 0)) | (
+            (signed[0] <= 0) & (signed[1] <= 0) & (signed[2] <= 0)
+        )
+        area = np.abs(signed[0] + signed[1] + signed[2]) > 1e-12
+        inside |= same & area & contact[:, feet[0]] & contact[:, feet[1]] & contact[:, feet[2]]
+    seg = dj - di
+    length2 = np.maximum(np.sum(seg * seg, axis=2), 1e-12)
+    t = np.clip(-np.sum(di * seg, axis=2) / length2, 0.0, 1.0)
+    seg_dist = np.linalg.norm(di + t[..., None] * seg, axis=2)
+    seg_dist = np.where(contact[:, i] & contact[:, j], seg_dist, np.inf)
+    foot_dist = np.where(contact, np.linalg.norm(d, axis=2), np.inf)
+    nearest = np.minimum(seg_dist.min(axis=1), foot_dist.min(axis=1))
     return np.where(inside, 0.0, nearest)

@@ -36,6 +36,7 @@ class PyBulletSim:
         self._geometry = kinematics.Geometry.of([robot] * num_envs)
         self._base_inertial = np.zeros((num_envs, 3))  # base CoM in the base link frame
         self._base_inertial_quat = np.tile([0.0, 0.0, 0.0, 1.0], (num_envs, 1))
+        self._to_link_quat = np.tile(np.eye(4), (num_envs, 1, 1))  # q_link = M q_com
         self._push_force = np.zeros((num_envs, 3))
         self._push_left = np.zeros(num_envs)
         self._dt = np.full(num_envs, 1.0 / 240.0)
@@ -74,6 +75,7 @@ class PyBulletSim:
             info = pybullet.getDynamicsInfo(body, -1, physicsClientId=c)
             self._base_inertial[i] = info[3]
             self._base_inertial_quat[i] = info[4]
+            self._to_link_quat[i] = _right_multiplication(quat_conjugate(np.array([info[4]]))[0])
             self._geometry.set([i], [robot])
             self._bodies[i] = body
 
@@ -156,7 +158,7 @@ class PyBulletSim:
             flat[:, 10:13],
         )
         q, qd = flat[:, 13:25], flat[:, 25:37]
-        base_quat = quat_multiply(quat_com, quat_conjugate(self._base_inertial_quat[ids]))
+        base_quat = np.einsum("nij,nj->ni", self._to_link_quat[ids], quat_com)
         rot = quat_to_matrix(base_quat)
         offset = np.einsum("nij,nj->ni", rot, self._base_inertial[ids])
         base_pos = com_base - offset
@@ -187,3 +189,9 @@ class PyBulletSim:
                 pybullet.disconnect(c)
         self._clients = []
         self._tmp.cleanup()
+
+
+def _right_multiplication(r: np.ndarray) -> np.ndarray:
+    """The 4x4 matrix M with M q = q * r for quaternions x, y, z, w (a constant r per robot)."""
+    rx, ry, rz, rw = r
+    return np.array([[rw, rz, -ry, rx], [-rz, rw, rx, ry], [ry, -rx, rw, rz], [-rx, -ry, -rz, rw]])
