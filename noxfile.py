@@ -34,7 +34,7 @@ def demo(session: nox.Session) -> None:
         "rollout",
         "rollout.duration_s=2.0",
         "rollout.num_envs=4",
-        "rollout.integral_gain=5.0",
+        "rollout.integral_gain=1.0",
         "randomization=paper",
         "randomization.noise_scale=0.2",
     )

@@ -92,7 +92,7 @@ def run(cfg: DictConfig) -> None:
             progress.advance(bar)
     wall = time.perf_counter() - start
     env.close()
-    trace = pd.concat(records, ignore_index=True)
+    trace = pd.DataFrame({k: np.concatenate([r[k] for r in records]) for k in records[0]})
     summary = _summarise(trace, ends, wall, steps, cfg)
     save_config(cfg, out)
     if r.save_trace:
@@ -102,7 +102,8 @@ def run(cfg: DictConfig) -> None:
     Console().print(f"wrote {out / 'summary.json'}")
 
 
-def _record(t: int, obs: np.ndarray, reward: np.ndarray, info: dict, dt: float) -> pd.DataFrame:
+def _record(t: int, obs: np.ndarray, reward: np.ndarray, info: dict, dt: float) -> dict:
+    """One step of the trace, as columns (joined into one table at the end)."""
     n = len(reward)
     frame = {
         "step": np.full(n, t),
@@ -120,7 +121,7 @@ def _record(t: int, obs: np.ndarray, reward: np.ndarray, info: dict, dt: float) 
         frame[f"cost_{name}"] = info["costs"][:, k]
     for k, name in enumerate(ETA_NAMES):
         frame[f"eta_{name}"] = info["eta"][:, k]
-    return pd.DataFrame(frame)
+    return frame
 
 
 def _summarise(trace: pd.DataFrame, ends: list, wall: float, steps: int, cfg: DictConfig) -> dict:
