@@ -1,0 +1,158 @@
+"""A model-based trot: diagonal pairs on a clock, Raibert foot placement, analytic IK.
+
+The paper's guidance data comes from a whole-body trotting controller. This one is the classic
+design, batched over environments and driven only by what the policy observes (base height,
+attitude, twist, joints, command), so its joint targets are valid actions a* of the same MDP:
+
+- a clock per environment; LF+RH and RF+LH alternate, each leg in stance for ``duty`` of a period;
+- stance feet move opposite to the commanded base velocity (plus a velocity-error feedback) in a
+  gravity-aligned, heading-fixed frame, so the body is carried level at the desired height;
+- swing feet travel to a Raibert touchdown point, f0 + v T_stance / 2 + k (v - v_cmd), on a
+  smooth path lifting to ``clearance`` with zero vertical speed at lift-off and touchdown;
+- feet are placed for a level body and rotated against the measured roll and pitch (attitude
+  feedback), mapped to joints by analytic IK, and stance legs get a share of the joint offset
+  J^T F / k_p that would let the PD actuator carry the robot's weight without sagging.
+
+Status (measured, PyBullet, ideal PD, randomisation off): it trots in place and turns on the
+spot with two feet down at every step; forward it reaches about 0.45 m/s of a 0.5 m/s command
+(RMS error 0.07 m/s with the eta terminations off) but bounces (a quarter of the steps with
+fewer than two feet down) and its touchdown impacts exceed the 5,000 rad/s^2 eta limit, so it
+is not yet the reference controller that ``gen-reference`` needs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from gcpo_cli.control.ik import foot_jacobians, leg_ik
+from gcpo_cli.env.layout import obs_slices
+from gcpo_cli.robot import RobotDescription
+from gcpo_cli.robot.kinematics import Geometry
+
+_S = obs_slices()
+# Diagonal pairs: LF and RH together, RF and LH half a period later.
+PHASE_OFFSET = np.array([0.0, 0.5, 0.5, 0.0])
+
+
+@dataclass(frozen=True)
+class TrotParams:
+    period: float = 0.4  # s, one full gait cycle
+    duty: float = 0.6  # fraction of the period each foot is on the ground (> 0.5: overlap)
+    clearance: float = 0.05  # m, swing height above the ground
+    height: float = 0.45  # m, desired base height
+    raibert_gain: float = 0.05  # s, touchdown shift per m/s of velocity error
+    stance_gain: float = 2.0  # extra stance-foot speed per m/s of velocity error
+    attitude_gain: float = 1.5  # feet rotated against the measured roll/pitch, per rad
+    attitude_damping: float = 0.0  # s, the same per rad/s of roll/pitch rate
+    gravity_compensation: float = 0.3  # share of the weight fed forward through J^T F / k_p
+
+
+def _rp_matrix(rpy: np.ndarray) -> np.ndarray:
+    """Ry(pitch) Rx(roll): base frame to the heading-fixed, gravity-aligned frame."""
+    cr, sr = np.cos(rpy[:, 0]), np.sin(rpy[:, 0])
+    cp, sp = np.cos(rpy[:, 1]), np.sin(rpy[:, 1])
+    m = np.zeros((len(rpy), 3, 3))
+    m[:, 0, 0], m[:, 0, 1], m[:, 0, 2] = cp, sp * sr, sp * cr
+    m[:, 1, 1], m[:, 1, 2] = cr, -sr
+    m[:, 2, 0], m[:, 2, 1], m[:, 2, 2] = -sp, cp * sr, cp * cr
+    return m
+
+
+def _yaw_step(xy: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Rotate (N, 4, 2) points about z by (N,) angles."""
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    return np.stack([c * xy[..., 0] - s * xy[..., 1], s * xy[..., 0] + c * xy[..., 1]], axis=-1)
+
+
+class TrotController:
+    """Batched trot over ``num_envs`` environments; ``act(obs)`` gives (N, 12) joint targets."""
+
+    def __init__(
+        self,
+        robot: RobotDescription,
+        num_envs: int,
+        dt: float,
+        kp: float,
+        params: TrotParams | None = None,
+    ) -> None:
+        self.robot, self.dt, self.kp = robot, dt, kp
+        self.p = params or TrotParams()
+        self.geometry = Geometry.of([robot] * num_envs)
+        self.weight = robot.total_mass * 9.81
+        self._foot_centre_height = self.p.height - robot.foot_radius  # base above the foot centre
+        self.nominal_xy = robot.nominal_feet[:, :2]
+        self.phase = np.zeros(num_envs)
+        self.feet = np.zeros((num_envs, 4, 3))  # targets, heading-fixed frame
+        self.liftoff = np.zeros((num_envs, 4, 3))
+        self.stance = np.ones((num_envs, 4), dtype=bool)
+        self.reset(np.arange(num_envs))
+
+    def reset(self, env_ids: np.ndarray) -> None:
+        self.phase[env_ids] = 0.0
+        self.feet[env_ids, :, :2] = self.nominal_xy
+        self.feet[env_ids, :, 2] = -self._foot_centre_height
+        self.liftoff[env_ids] = self.feet[env_ids]
+        self.stance[env_ids] = True
+
+    def leg_phase(self) -> np.ndarray:
+        return (self.phase[:, None] + PHASE_OFFSET) % 1.0
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        p, dt = self.p, self.dt
+        obs = np.asarray(obs, dtype=float)
+        rpy, cmd = obs[:, _S["orientation"]], obs[:, _S["command"]]
+        to_level = _rp_matrix(rpy)
+        v = np.einsum("nij,nj->ni", to_level, obs[:, _S["linear_velocity"]])[:, :2]
+        v_cmd, yaw_rate = cmd[:, :2], cmd[:, 2]
+
+        self.phase = (self.phase + dt / p.period) % 1.0
+        psi = self.leg_phase()
+        stance = psi < p.duty
+        lifted = self.stance & ~stance
+        self.liftoff[lifted] = self.feet[lifted]
+        self.stance = stance
+
+        # stance feet: carried backwards at the commanded speed, plus velocity feedback
+        drift = v_cmd + p.stance_gain * (v_cmd - v)
+        moved = self.feet[..., :2] - drift[:, None, :] * dt
+        moved = _yaw_step(moved, -yaw_rate * dt)
+        t_stance = p.period * p.duty
+        # swing feet: towards the Raibert touchdown point
+        touchdown = _yaw_step(self.nominal_xy[None].repeat(len(obs), 0), yaw_rate * t_stance / 2)
+        touchdown = touchdown + (v * t_stance / 2 + p.raibert_gain * (v - v_cmd))[:, None, :]
+        s = np.clip((psi - p.duty) / (1.0 - p.duty), 0.0, 1.0)
+        blend = (3 * s**2 - 2 * s**3)[..., None]
+        swing_xy = self.liftoff[..., :2] + (touchdown - self.liftoff[..., :2]) * blend
+        self.feet[..., :2] = np.where(stance[..., None], moved, swing_xy)
+        lift = np.where(stance, 0.0, p.clearance * (1.0 - np.cos(2 * np.pi * s)) / 2)
+        self.feet[..., 2] = -self._foot_centre_height + lift
+
+        # Targets for a level body (base frame = level frame), rotated against the measured roll
+        # and pitch: stance legs then push the low side up. Placing the feet on the tilted
+        # ground instead would hold any tilt the body has, which a diagonal pair cannot correct.
+        omega = obs[:, _S["angular_velocity"]]
+        tilt = np.zeros_like(rpy)
+        tilt[:, :2] = -(p.attitude_gain * rpy[:, :2] + p.attitude_damping * omega[:, :2])
+        feet_base = np.einsum("nji,nkj->nki", _rp_matrix(tilt), self.feet)
+        q = leg_ik(self.robot, feet_base)
+        if p.gravity_compensation > 0:
+            share = p.gravity_compensation * self._load_share(psi)
+            q = q + self._weight_offset(q, share, to_level)
+        return q
+
+    def _load_share(self, psi: np.ndarray) -> np.ndarray:
+        """Each foot's share of the weight, (N, 4): ramps in and out over the double-support
+        overlap of the two pairs, so the load moves between them without a jolt."""
+        ramp = max(self.p.duty - 0.5, 1e-3)
+        load = np.clip(np.minimum(psi, self.p.duty - psi) / ramp, 0.0, 1.0)
+        return load / np.maximum(load.sum(axis=1, keepdims=True), 1e-6)
+
+    def _weight_offset(self, q: np.ndarray, share: np.ndarray, to_level: np.ndarray) -> np.ndarray:
+        """Joint offset -J^T F_ext / k_p: undoes the PD sag under each stance leg's load share."""
+        up_base = to_level[:, 2, :]  # world z in the base frame (third row of the level matrix)
+        force = (self.weight * share)[..., None] * up_base[:, None, :]
+        jac = foot_jacobians(self.geometry, q)
+        tau = -np.einsum("nlcj,nlc->nlj", jac, force)
+        return tau.reshape(len(q), 12) / self.kp
