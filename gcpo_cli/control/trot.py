@@ -8,16 +8,18 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
 - stance feet move opposite to the commanded base velocity (plus a velocity-error feedback) in a
   gravity-aligned, heading-fixed frame, so the body is carried level at the desired height;
 - swing feet travel to a Raibert touchdown point, f0 + v T_stance / 2 + k (v - v_cmd), on a
-  smooth path lifting to ``clearance`` with zero vertical speed at lift-off and touchdown;
+  cubic path that leaves and meets the ground at the stance feet's speed, lifting to
+  ``clearance`` with zero vertical speed at lift-off and touchdown;
 - feet are placed for a level body and rotated against the measured roll and pitch (attitude
   feedback), mapped to joints by analytic IK, and stance legs get a share of the joint offset
   J^T F / k_p that would let the PD actuator carry the robot's weight without sagging.
 
-Status (measured, PyBullet, ideal PD, randomisation off): it trots in place and turns on the
-spot with two feet down at every step; forward it reaches about 0.45 m/s of a 0.5 m/s command
-(RMS error 0.07 m/s with the eta terminations off) but bounces (a quarter of the steps with
-fewer than two feet down) and its touchdown impacts exceed the 5,000 rad/s^2 eta limit, so it
-is not yet the reference controller that ``gen-reference`` needs.
+Status (measured, PyBullet, ideal PD, randomisation off, default constraints): it trots in
+place and turns on the spot (0.1 of a 0.5 rad/s command) with two feet down at every step;
+forward at 0.5 m/s it goes airborne within 0.4 s (eta foot contacts), so it is not yet the
+reference controller that ``gen-reference`` needs. With a smoothstep swing (no ground-speed
+matching) and the eta terminations off it tracked 0.5 m/s with 0.07 m/s RMS error, but with a
+quarter of the steps on fewer than two feet and touchdown joint accelerations over 5,000 rad/s^2.
 """
 
 from __future__ import annotations
@@ -122,11 +124,20 @@ class TrotController:
         # swing feet: towards the Raibert touchdown point
         touchdown = _yaw_step(self.nominal_xy[None].repeat(len(obs), 0), yaw_rate * t_stance / 2)
         touchdown = touchdown + (v * t_stance / 2 + p.raibert_gain * (v - v_cmd))[:, None, :]
-        s = np.clip((psi - p.duty) / (1.0 - p.duty), 0.0, 1.0)
-        blend = (3 * s**2 - 2 * s**3)[..., None]
-        swing_xy = self.liftoff[..., :2] + (touchdown - self.liftoff[..., :2]) * blend
+        s = np.clip((psi - p.duty) / (1.0 - p.duty), 0.0, 1.0)[..., None]
+        # Cubic Hermite from lift-off to touchdown, leaving and meeting the ground at the stance
+        # feet's speed, so that a landing foot is not stopped dead by the ground.
+        t_swing = p.period * (1.0 - p.duty)
+        ground = -drift[:, None, :] * t_swing
+        lo = self.liftoff[..., :2]
+        swing_xy = (
+            (2 * s**3 - 3 * s**2 + 1) * lo
+            + (s**3 - 2 * s**2 + s) * ground
+            + (3 * s**2 - 2 * s**3) * touchdown
+            + (s**3 - s**2) * ground
+        )
         self.feet[..., :2] = np.where(stance[..., None], moved, swing_xy)
-        lift = np.where(stance, 0.0, p.clearance * (1.0 - np.cos(2 * np.pi * s)) / 2)
+        lift = np.where(stance, 0.0, p.clearance * (1.0 - np.cos(2 * np.pi * s[..., 0])) / 2)
         self.feet[..., 2] = -self._foot_centre_height + lift
 
         # Targets for a level body (base frame = level frame), rotated against the measured roll

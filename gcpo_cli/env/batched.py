@@ -279,15 +279,6 @@ class BatchedANYmalEnv(VectorEnv):
         eta[:, 5] = (s.base_pos[:, 2] < cfg.fall_min_height) | (
             np.abs(rpy[:, :2]) > cfg.fall_max_tilt
         ).any(axis=1)
-        self._derived = {
-            "rpy": rpy,
-            "v_base": v_b,
-            "w_base": w_b,
-            "qdd": qdd,
-            "contact": contact,
-            "zmp": zmp,
-            "feet_base": feet_base,
-        }
         return reward, terms, costs, eta
 
     def _observe(self, noise: np.ndarray | None) -> np.ndarray:
