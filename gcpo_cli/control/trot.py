@@ -14,12 +14,17 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
   feedback), mapped to joints by analytic IK, and stance legs get a share of the joint offset
   J^T F / k_p that would let the PD actuator carry the robot's weight without sagging.
 
-Status (measured, PyBullet, ideal PD, randomisation off, default constraints): it trots in
-place and turns on the spot (0.1 of a 0.5 rad/s command) with two feet down at every step;
-forward at 0.5 m/s it goes airborne within 0.4 s (eta foot contacts), so it is not yet the
-reference controller that ``gen-reference`` needs. With a smoothstep swing (no ground-speed
-matching) and the eta terminations off it tracked 0.5 m/s with 0.07 m/s RMS error, but with a
-quarter of the steps on fewer than two feet and touchdown joint accelerations over 5,000 rad/s^2.
+Status (measured over 10 s per command, PyBullet, ideal PD, randomisation off, default
+constraints; not yet the reference controller that ``gen-reference`` needs):
+
+| command | outcome | mean tracked | RMS error | steps on < 2 feet |
+|---|---|---|---|---|
+| 0 (in place) | 10 s | -0.008 m/s | 0.008 m/s | 0 |
+| 0.25 m/s forward | 10 s | 0.137 m/s | 0.116 m/s | 0 |
+| 0.5 m/s forward | 10 s | 0.376 m/s | 0.144 m/s | 41 of 4000 |
+| 0.8 m/s forward | eta foot contacts at 0.37 s | | | |
+| 0.3 m/s lateral | eta foot region at 2.6 s | 0.096 m/s | | 0 |
+| 0.5 rad/s yaw | 10 s | 0.025 rad/s | | 0 |
 """
 
 from __future__ import annotations
@@ -40,12 +45,12 @@ PHASE_OFFSET = np.array([0.0, 0.5, 0.5, 0.0])
 
 @dataclass(frozen=True)
 class TrotParams:
-    period: float = 0.4  # s, one full gait cycle
-    duty: float = 0.6  # fraction of the period each foot is on the ground (> 0.5: overlap)
+    period: float = 0.3  # s, one full gait cycle
+    duty: float = 0.7  # fraction of the period each foot is on the ground (> 0.5: overlap)
     clearance: float = 0.05  # m, swing height above the ground
     height: float = 0.45  # m, desired base height
     raibert_gain: float = 0.05  # s, touchdown shift per m/s of velocity error
-    stance_gain: float = 2.0  # extra stance-foot speed per m/s of velocity error
+    stance_gain: float = 1.0  # extra stance-foot speed per m/s of velocity error
     attitude_gain: float = 1.5  # feet rotated against the measured roll/pitch, per rad
     attitude_damping: float = 0.0  # s, the same per rad/s of roll/pitch rate
     gravity_compensation: float = 0.3  # share of the weight fed forward through J^T F / k_p
