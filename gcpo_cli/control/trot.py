@@ -5,8 +5,8 @@ design, batched over environments and driven only by what the policy observes (b
 attitude, twist, joints, command), so its joint targets are valid actions a* of the same MDP:
 
 - a clock per environment; LF+RH and RF+LH alternate, each leg in stance for ``duty`` of a period;
-- stance feet move opposite to the commanded base velocity (plus a velocity-error feedback) in a
-  gravity-aligned, heading-fixed frame, so the body is carried level at the desired height;
+- stance feet move opposite to the (ramped) commanded base velocity, plus PI feedback on the
+  velocity error, in a gravity-aligned, heading-fixed frame;
 - swing feet travel to a Raibert touchdown point, f0 + v T_stance / 2 + k (v - v_cmd), on a
   cubic path that leaves and meets the ground at the stance feet's speed, lifting to
   ``clearance`` with zero vertical speed at lift-off and touchdown;
@@ -17,14 +17,17 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
 Status (measured over 10 s per command, PyBullet, ideal PD, randomisation off, default
 constraints; not yet the reference controller that ``gen-reference`` needs):
 
-| command | outcome | mean tracked | RMS error | steps on < 2 feet |
+| command | outcome | mean tracked | RMS error (after 1 s) | steps on < 2 feet |
 |---|---|---|---|---|
-| 0 (in place) | 10 s | -0.008 m/s | 0.008 m/s | 0 |
-| 0.25 m/s forward | 10 s | 0.137 m/s | 0.116 m/s | 0 |
-| 0.5 m/s forward | 10 s | 0.376 m/s | 0.144 m/s | 41 of 4000 |
-| 0.8 m/s forward | eta foot contacts at 0.37 s | | | |
-| 0.3 m/s lateral | eta foot region at 2.6 s | 0.096 m/s | | 0 |
-| 0.5 rad/s yaw | 10 s | 0.025 rad/s | | 0 |
+| 0 (in place) | 10 s | -0.004 m/s | 0.006 m/s | 0 |
+| 0.25 m/s forward | 10 s | 0.230 m/s | 0.062 (0.048) m/s | 0 |
+| 0.5 m/s forward | 10 s | 0.483 m/s | 0.107 (0.057) m/s | 207 of 4000 |
+| 0.8 m/s forward | eta foot contacts at 0.97 s | | | |
+| +-0.3 m/s lateral | eta foot region at 2.2 s | +-0.14 m/s | | 0 |
+| +-0.5 rad/s yaw | 10 s | -+0.01 rad/s (wrong sign) | | 0 |
+
+Commands are ramped at ``acceleration``; stance speed has proportional and integral feedback
+on the planar velocity error.
 """
 
 from __future__ import annotations
@@ -50,10 +53,13 @@ class TrotParams:
     clearance: float = 0.05  # m, swing height above the ground
     height: float = 0.45  # m, desired base height
     raibert_gain: float = 0.05  # s, touchdown shift per m/s of velocity error
-    stance_gain: float = 1.0  # extra stance-foot speed per m/s of velocity error
+    stance_gain: float = 0.5  # extra stance-foot speed per m/s of velocity error
     attitude_gain: float = 1.5  # feet rotated against the measured roll/pitch, per rad
     attitude_damping: float = 0.0  # s, the same per rad/s of roll/pitch rate
     gravity_compensation: float = 0.3  # share of the weight fed forward through J^T F / k_p
+    velocity_integral: float = 1.0  # 1/s, integral of the velocity error in the stance speed
+    yaw_gain: float = 1.0  # extra stance turning per rad/s of yaw-rate error
+    acceleration: float = 1.0  # m/s^2 (and rad/s^2): the controller ramps towards the command
 
 
 def _rp_matrix(rpy: np.ndarray) -> np.ndarray:
@@ -94,6 +100,8 @@ class TrotController:
         self.feet = np.zeros((num_envs, 4, 3))  # targets, heading-fixed frame
         self.liftoff = np.zeros((num_envs, 4, 3))
         self.stance = np.ones((num_envs, 4), dtype=bool)
+        self.v_ref = np.zeros((num_envs, 3))  # ramped command: forward, lateral, yaw rate
+        self.v_int = np.zeros((num_envs, 2))  # integral of the planar velocity error
         self.reset(np.arange(num_envs))
 
     def reset(self, env_ids: np.ndarray) -> None:
@@ -102,6 +110,8 @@ class TrotController:
         self.feet[env_ids, :, 2] = -self._foot_centre_height
         self.liftoff[env_ids] = self.feet[env_ids]
         self.stance[env_ids] = True
+        self.v_ref[env_ids] = 0.0
+        self.v_int[env_ids] = 0.0
 
     def leg_phase(self) -> np.ndarray:
         return (self.phase[:, None] + PHASE_OFFSET) % 1.0
@@ -112,7 +122,12 @@ class TrotController:
         rpy, cmd = obs[:, _S["orientation"]], obs[:, _S["command"]]
         to_level = _rp_matrix(rpy)
         v = np.einsum("nij,nj->ni", to_level, obs[:, _S["linear_velocity"]])[:, :2]
-        v_cmd, yaw_rate = cmd[:, :2], cmd[:, 2]
+        step = p.acceleration * dt
+        self.v_ref += np.clip(cmd - self.v_ref, -step, step)
+        v_cmd = self.v_ref[:, :2]
+        error = self.v_ref - np.column_stack([v, obs[:, _S["angular_velocity"]][:, 2]])
+        self.v_int += error[:, :2] * dt
+        yaw_rate = self.v_ref[:, 2] + p.yaw_gain * error[:, 2]
 
         self.phase = (self.phase + dt / p.period) % 1.0
         psi = self.leg_phase()
@@ -122,7 +137,7 @@ class TrotController:
         self.stance = stance
 
         # stance feet: carried backwards at the commanded speed, plus velocity feedback
-        drift = v_cmd + p.stance_gain * (v_cmd - v)
+        drift = v_cmd + p.stance_gain * error[:, :2] + p.velocity_integral * self.v_int
         moved = self.feet[..., :2] - drift[:, None, :] * dt
         moved = _yaw_step(moved, -yaw_rate * dt)
         t_stance = p.period * p.duty
