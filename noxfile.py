@@ -26,7 +26,7 @@ def lint(session: nox.Session) -> None:
 
 @nox.session(python=PYTHON)
 def demo(session: nox.Session) -> None:
-    """What the toolkit does today: the environment's layout, then a standing rollout."""
+    """The pipeline so far: env layout, a standing rollout, a short reference generation."""
     session.install("-e", ".")
     session.run("gcpo", "env-info")
     session.run(
@@ -38,6 +38,7 @@ def demo(session: nox.Session) -> None:
         "randomization=paper",
         "randomization.noise_scale=0.2",
     )
+    session.run("gcpo", "gen-reference", "debug=smoke", "gen_reference.name=demo")
 
 
 @nox.session(python=PYTHON)

@@ -36,5 +36,13 @@ def rollout(ctx: typer.Context) -> None:
     run_stage("rollout", "gcpo rollout", stage.run, stage.validate, list(ctx.args))
 
 
+@app.command("gen-reference", context_settings=_HYDRA_ARGS)
+def gen_reference(ctx: typer.Context) -> None:
+    """Run the trot controller over a command schedule; write reference state-action pairs."""
+    from gcpo_cli.stages import gen_reference as stage
+
+    run_stage("gen_reference", "gcpo gen-reference", stage.run, stage.validate, list(ctx.args))
+
+
 def main() -> None:
     app()

@@ -6,3 +6,8 @@ rollout:
   workers: 1
 task:
   max_episode_steps: 400
+gen_reference:
+  num_envs: 2
+  schedule:
+    - {command: [0.5, 0.0, 0.0], duration_s: 3.0}
+  random_segments: 0

@@ -91,6 +91,10 @@ class BatchedANYmalEnv(VectorEnv):
         if reward_scale is not None:
             self.reward_scale = float(np.clip(reward_scale, 0.0, 1.0))
 
+    def set_command(self, command: np.ndarray) -> None:
+        """Replace the commanded velocity (N, 3) mid-episode: forward, lateral, yaw rate."""
+        self.command[:] = np.asarray(command, dtype=float).reshape(self.num_envs, 3)
+
     # -- reset ---------------------------------------------------------------------------------
     def _spawn(self, seed: int | None) -> None:
         """Two streams per instance (episode draws, step noise) from the seed."""
@@ -100,9 +104,12 @@ class BatchedANYmalEnv(VectorEnv):
         self._noise = StepNoise(self.cfg, [noise for _, noise in pairs])
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Reset every instance; ``options={"command": (N, 3)}`` replaces the drawn commands."""
         if seed is not None or self.state is None:
             self._spawn(seed)
         self._reset_envs(np.arange(self.num_envs))
+        if options and options.get("command") is not None:
+            self.set_command(options["command"])
         return self._observe(None), {}
 
     def _reset_envs(self, ids: np.ndarray) -> None:
@@ -192,6 +199,8 @@ class BatchedANYmalEnv(VectorEnv):
             "reward_terms": terms,
             "eta": eta,
             "termination_cause": causes,
+            "torque": self.torque.copy(),
+            "contacts": s.foot_force > cfg.contact_threshold,
         }
         done = terminated | truncated
         if self.autoreset and done.any():

@@ -36,6 +36,8 @@ class ANYmalVelocityEnv(gym.Env):
             "reward_terms": {k: float(v[0]) for k, v in infos["reward_terms"].items()},
             "eta": infos["eta"][0],
             "termination_cause": infos["termination_cause"][0],
+            "torque": infos["torque"][0],
+            "contacts": infos["contacts"][0],
         }
         return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
 

@@ -32,6 +32,8 @@ _FIXED = [
     ("eta", len(ETA_NAMES)),
     ("final_obs", OBS_DIM),
     ("_final_obs", 1),
+    ("torque", ACTION_DIM),
+    ("contacts", 4),
 ]
 
 
@@ -80,6 +82,8 @@ class _Shard:
         t[:, c["truncated"]] = trunc[:, None]
         t[:, c["costs"]] = info["costs"]
         t[:, c["eta"]] = info["eta"]
+        t[:, c["torque"]] = info["torque"]
+        t[:, c["contacts"]] = info["contacts"]
         t[:, c["terms"]] = np.stack([info["reward_terms"][n] for n in self.names], 1)
         done = info.get("_final_obs")
         t[:, c["_final_obs"]] = 0.0 if done is None else done[:, None]
@@ -87,8 +91,9 @@ class _Shard:
             t[:, c["final_obs"]] = info["final_obs"]
         return {int(i): info["termination_cause"][i] for i in np.flatnonzero(term)}
 
-    def reset(self, seed: int | None) -> None:
-        self.table[:, self.cols["obs"]], _ = self.env.reset(seed=seed)
+    def reset(self, seed: int | None, command: np.ndarray | None, rows: slice) -> None:
+        options = None if command is None else {"command": command[rows]}
+        self.table[:, self.cols["obs"]], _ = self.env.reset(seed=seed, options=options)
 
     def close(self) -> None:
         self.env.close()
@@ -113,10 +118,13 @@ def _worker(conn: Connection, plain_cfg: dict, rows: slice, total: int, shm_name
             if command == "step":
                 conn.send(shard.step())
             elif command == "reset":
-                shard.reset(payload)
+                shard.reset(*payload, rows)
                 conn.send(None)
             elif command == "curriculum":
                 shard.env.set_curriculum(*payload)
+                conn.send(None)
+            elif command == "command":
+                shard.env.set_command(payload[rows])
                 conn.send(None)
             elif command == "close":
                 break
@@ -181,9 +189,11 @@ class ProcessVectorEnv(VectorEnv):
         if command == "step":
             results = [self._local.step()]
         elif command == "reset":
-            results = [self._local.reset(payload)]
+            results = [self._local.reset(*payload, slice(0, self._local.env.num_envs))]
         elif command == "curriculum":
             results = [self._local.env.set_curriculum(*payload)]
+        elif command == "command":
+            results = [self._local.env.set_command(payload[: self._local.env.num_envs])]
         else:
             results = []
         for w, conn in enumerate(self._conns):
@@ -197,7 +207,10 @@ class ProcessVectorEnv(VectorEnv):
         return results
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        self._call("reset", seed)
+        command = None if not options else options.get("command")
+        if command is not None:
+            command = np.asarray(command, dtype=float).reshape(self.num_envs, 3)
+        self._call("reset", (seed, command))
         return self._table[:, self._cols["obs"]].astype(np.float32), {}
 
     def step(self, actions: np.ndarray):
@@ -213,6 +226,8 @@ class ProcessVectorEnv(VectorEnv):
             "reward_terms": {n: t[:, c["terms"].start + k] for k, n in enumerate(self._term_names)},
             "eta": t[:, c["eta"]].astype(bool),
             "termination_cause": causes,
+            "torque": t[:, c["torque"]],
+            "contacts": t[:, c["contacts"]].astype(bool),
         }
         done = t[:, c["_final_obs"].start].astype(bool)
         if done.any():
@@ -227,6 +242,9 @@ class ProcessVectorEnv(VectorEnv):
 
     def set_curriculum(self, noise_scale: float | None = None, reward_scale: float | None = None):
         self._call("curriculum", (noise_scale, reward_scale))
+
+    def set_command(self, command: np.ndarray) -> None:
+        self._call("command", np.asarray(command, dtype=float).reshape(self.num_envs, 3))
 
     def close_extras(self, **kwargs: Any) -> None:
         for conn in self._conns:

@@ -1,0 +1,1 @@
+"""Reference state-action datasets of the model-based controller (guided policy updates)."""

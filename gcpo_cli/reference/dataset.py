@@ -1,0 +1,74 @@
+"""Reference datasets on disk: named columns in the environment's order, checked on load.
+
+A dataset is ``<name>.parquet`` (one row per control step and environment: bookkeeping columns,
+the 109 observation columns named by ``env.layout.obs_names`` and the 12 action columns) plus
+``<name>.json`` beside it (resolved config, robot digest, seed, schedule, statistics). Loading
+checks the columns and the robot digest against the environment, so a change of layout or robot
+fails with a message instead of silently training on the wrong numbers.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from gcpo_cli.env.layout import obs_names
+from gcpo_cli.errors import GcpoError
+from gcpo_cli.robot import JOINT_NAMES
+from gcpo_cli.runs import atomic_write, write_json
+
+META_COLUMNS = ["env", "episode", "step", "time_s", "segment"]
+ACTION_COLUMNS = [f"target_{j}" for j in JOINT_NAMES]
+LAYOUT_VERSION = 1
+
+
+def columns() -> list[str]:
+    return META_COLUMNS + obs_names() + ACTION_COLUMNS
+
+
+def write_dataset(path: Path, table: pd.DataFrame, sidecar: dict) -> None:
+    """Write the parquet and its sidecar, each atomically (temporary file, then rename)."""
+    if list(table.columns) != columns():
+        raise ValueError("reference table columns are not in the dataset layout")
+    sidecar = {**sidecar, "layout_version": LAYOUT_VERSION, "columns": columns()}
+    atomic_write(path, lambda p: table.to_parquet(p, index=False))
+    write_json(path.with_suffix(".json"), sidecar)
+
+
+def load_dataset(path: str | Path, robot_digest: str) -> tuple[np.ndarray, np.ndarray, dict]:
+    """(observations (T, 109), actions (T, 12), sidecar), checked against the environment."""
+    path = Path(path)
+    if not path.is_file():
+        raise GcpoError(
+            f"reference dataset '{path}' does not exist; make one with `gcpo gen-reference`"
+        )
+    meta_path = path.with_suffix(".json")
+    if not meta_path.is_file():
+        raise GcpoError(f"reference dataset '{path}' has no sidecar '{meta_path.name}'")
+    meta = json.loads(meta_path.read_text())
+    table = pd.read_parquet(path)
+    expected = columns()
+    if list(table.columns) != expected:
+        missing = [c for c in expected if c not in table.columns]
+        extra = [c for c in table.columns if c not in expected]
+        detail = f"missing {missing[:3]}" if missing else f"unexpected {extra[:3]}"
+        if not missing and not extra:
+            detail = "columns in another order"
+        raise GcpoError(
+            f"reference dataset '{path}' does not match the environment's "
+            f"observation/action layout ({detail}); regenerate it with "
+            "`gcpo gen-reference`"
+        )
+    if meta.get("robot_digest") != robot_digest:
+        raise GcpoError(
+            f"reference dataset '{path}' was made for robot "
+            f"{meta.get('robot_digest')}, the environment's robot is {robot_digest}"
+        )
+    obs = table[obs_names()].to_numpy(dtype=np.float32)
+    actions = table[ACTION_COLUMNS].to_numpy(dtype=np.float32)
+    if not (np.isfinite(obs).all() and np.isfinite(actions).all()):
+        raise GcpoError(f"reference dataset '{path}' contains NaN or Inf values")
+    return obs, actions, meta

@@ -1,0 +1,105 @@
+"""gen-reference: the stage end to end, and the dataset's layout and robot checks."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gcpo_cli.control.trot import TrotController
+from gcpo_cli.env.layout import obs_names
+from gcpo_cli.errors import GcpoError
+from gcpo_cli.reference.dataset import ACTION_COLUMNS, columns, load_dataset
+from tests.conftest import make_batch
+from tests.test_cli import gcpo, run_dirs
+
+
+def test_trot_at_half_a_metre_per_second_moves_forward():
+    command = (
+        "task.command.forward=[0.5,0.5]",
+        "task.command.lateral=[0,0]",
+        "task.command.yaw_rate=[0,0]",
+        "task.max_episode_steps=5000",
+    )
+    env = make_batch(1, command, autoreset=False)
+    obs, _ = env.reset(seed=0)
+    trot = TrotController(env.cfg.robot, 1, env.cfg.control_dt, env.cfg.kp)
+    for t in range(int(3.0 / env.cfg.control_dt)):
+        obs, _, terminated, _, _ = env.step(trot.act(obs))
+        assert not terminated[0], t
+        assert obs[0, 0] > 0.35  # the base stays up
+    assert env.state.base_pos[0, 0] > 1.0
+    env.close()
+
+
+@pytest.fixture(scope="module")
+def smoke_dataset(tmp_path_factory):
+    cwd = tmp_path_factory.mktemp("genref")
+    res = gcpo("gen-reference", "debug=smoke", "gen_reference.name=smoke", cwd=cwd)
+    assert res.returncode == 0, res.stderr
+    return cwd
+
+
+def test_gen_reference_writes_a_dataset_that_reloads(smoke_dataset, default_cfg):
+    path = smoke_dataset / "data" / "reference" / "smoke.parquet"
+    table = pd.read_parquet(path)
+    assert list(table.columns) == columns()
+    meta = json.loads(path.with_suffix(".json").read_text())
+    steps = int(round(3.0 / 0.0025))
+    assert 0.9 * 2 * steps <= len(table) <= 2 * steps and len(table) == meta["rows"]
+    obs, actions, sidecar = load_dataset(path, default_cfg.robot.digest())
+    assert obs.shape == (len(table), 109) and actions.shape == (len(table), 12)
+    np.testing.assert_allclose(obs[:, 106], 0.5)  # the schedule's command is in every row
+    assert sidecar["schedule"] == [{"command": [0.5, 0.0, 0.0], "duration_s": 3.0}]
+    assert sidecar["seed"] == 0 and sidecar["robot_digest"] == default_cfg.robot.digest()
+    (run,) = run_dirs(smoke_dataset, "gen-reference")
+    summary = json.loads((run / "summary.json").read_text())
+    segment = summary["segments"][0]
+    assert segment["falls"] == 0 and segment["min_contacts"] >= 1
+    assert 0.0 < segment["rms_forward_settled"] < 0.2
+
+
+def test_layout_and_robot_mismatch_are_refused(smoke_dataset, default_cfg, tmp_path):
+    path = smoke_dataset / "data" / "reference" / "smoke.parquet"
+    table = pd.read_parquet(path)
+    meta = path.with_suffix(".json").read_text()
+
+    renamed = tmp_path / "renamed.parquet"
+    table.rename(columns={obs_names()[10]: "joint_position_XX"}).to_parquet(renamed)
+    renamed.with_suffix(".json").write_text(meta)
+    with pytest.raises(GcpoError, match="observation/action layout"):
+        load_dataset(renamed, default_cfg.robot.digest())
+
+    swapped = tmp_path / "swapped.parquet"
+    order = list(table.columns)
+    order[-1], order[-2] = order[-2], order[-1]
+    table[order].to_parquet(swapped)
+    swapped.with_suffix(".json").write_text(meta)
+    with pytest.raises(GcpoError, match="another order"):
+        load_dataset(swapped, default_cfg.robot.digest())
+
+    with pytest.raises(GcpoError, match="was made for robot"):
+        load_dataset(path, "0123456789abcdef")
+    with pytest.raises(GcpoError, match="does not exist"):
+        load_dataset(tmp_path / "missing.parquet", default_cfg.robot.digest())
+    assert ACTION_COLUMNS[0] == "target_LF_HAA"
+
+
+@pytest.mark.parametrize(
+    ("arg", "needle"),
+    [
+        ("gen_reference.num_envs=0", "gen_reference.num_envs"),
+        ("gen_reference.name=../escape", "gen_reference.name"),
+        (
+            "gen_reference.schedule=[{command:[0.5,0.0],duration_s:1.0}]",
+            "gen_reference.schedule[0].command",
+        ),
+        ("controller.no_such_gain=1", "no_such_gain"),
+    ],
+)
+def test_bad_gen_reference_input_writes_nothing(tmp_path, arg, needle):
+    res = gcpo("gen-reference", arg, cwd=tmp_path)
+    assert res.returncode == 2 and needle in res.stderr, res.stderr
+    assert not (tmp_path / "data").exists() and not (tmp_path / "outputs").exists()
