@@ -14,20 +14,11 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
   feedback), mapped to joints by analytic IK, and stance legs get a share of the joint offset
   J^T F / k_p that would let the PD actuator carry the robot's weight without sagging.
 
-Status (measured over 10 s per command, PyBullet, ideal PD, randomisation off, default
-constraints; not yet the reference controller that ``gen-reference`` needs):
-
-| command | outcome | mean tracked | RMS error (after 1 s) | steps on < 2 feet |
-|---|---|---|---|---|
-| 0 (in place) | 10 s | -0.004 m/s | 0.006 m/s | 0 |
-| 0.25 m/s forward | 10 s | 0.230 m/s | 0.062 (0.048) m/s | 0 |
-| 0.5 m/s forward | 10 s | 0.483 m/s | 0.107 (0.057) m/s | 207 of 4000 |
-| 0.8 m/s forward | eta foot contacts at 0.97 s | | | |
-| +-0.3 m/s lateral | eta foot region at 2.2 s | +-0.14 m/s | | 0 |
-| +-0.5 rad/s yaw | 10 s | -+0.01 rad/s (wrong sign) | | 0 |
-
-Commands are ramped at ``acceleration``; stance speed has proportional and integral feedback
-on the planar velocity error.
+Status: not yet the reference controller the paper's guidance needs. It trots in place and
+turns its feet on the spot with two feet down at every step, tracks 0.25 and 0.5 m/s forward
+(settled RMS 0.05-0.06 m/s) but loses feet at 0.5 m/s and falls at 0.8 m/s, reaches half of a
+lateral command before its feet leave the eta region, and barely turns (yaw). The measured
+table, from ``gcpo gen-reference``, is in BENCHMARKS.md.
 """
 
 from __future__ import annotations
