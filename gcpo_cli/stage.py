@@ -15,7 +15,7 @@ from collections.abc import Callable
 from omegaconf import DictConfig, OmegaConf
 
 from gcpo_cli.config import config_dir
-from gcpo_cli.errors import GcpoError
+from gcpo_cli.errors import GcpoError, require
 
 Task = Callable[[DictConfig], None]
 Validator = Callable[[DictConfig], None]
@@ -118,3 +118,15 @@ def run_stage(
 
 def resolved(cfg: DictConfig) -> dict:
     return OmegaConf.to_container(cfg, resolve=True)
+
+
+def require_batch(section: DictConfig, prefix: str) -> None:
+    """``<prefix>.num_envs`` >= 1 and ``<prefix>.workers`` in [1, num_envs]."""
+    n, w = section.num_envs, section.workers
+    require(isinstance(n, int) and n >= 1, f"{prefix}.num_envs", n, "an integer >= 1")
+    require(
+        isinstance(w, int) and 1 <= w <= n,
+        f"{prefix}.workers",
+        w,
+        f"an integer in [1, {prefix}.num_envs={n}]",
+    )

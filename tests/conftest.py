@@ -22,3 +22,18 @@ def make_batch(n: int = 1, overrides: tuple[str, ...] = (), **kwargs) -> Batched
 @pytest.fixture
 def rng():
     return np.random.default_rng(0)
+
+
+def trot_batch(forward: float) -> tuple[BatchedANYmalEnv, object, np.ndarray]:
+    """One environment commanded ``forward`` m/s straight ahead, its trot controller, first obs."""
+    from gcpo_cli.control.trot import TrotController
+
+    command = (
+        f"task.command.forward=[{forward},{forward}]",
+        "task.command.lateral=[0,0]",
+        "task.command.yaw_rate=[0,0]",
+        "task.max_episode_steps=5000",
+    )
+    env = make_batch(1, command, autoreset=False)
+    obs, _ = env.reset(seed=0)
+    return env, TrotController(env.cfg.robot, 1, env.cfg.control_dt, env.cfg.kp), obs

@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from gcpo_cli.control.ik import foot_jacobians, leg_ik
-from gcpo_cli.control.trot import TrotController
 from gcpo_cli.robot.kinematics import Geometry, legs
-from tests.conftest import make_batch
+from tests.conftest import trot_batch
 
 
 def test_ik_round_trips_forward_kinematics(default_cfg, rng):
@@ -30,15 +29,7 @@ def test_foot_jacobian_predicts_small_motions(default_cfg, rng):
 
 
 def test_trot_in_place_keeps_two_feet_down():
-    command = (
-        "task.command.forward=[0,0]",
-        "task.command.lateral=[0,0]",
-        "task.command.yaw_rate=[0,0]",
-        "task.max_episode_steps=5000",
-    )
-    env = make_batch(1, command, autoreset=False)
-    obs, _ = env.reset(seed=0)
-    trot = TrotController(env.cfg.robot, 1, env.cfg.control_dt, env.cfg.kp)
+    env, trot, obs = trot_batch(0)
     contacts = []
     for t in range(int(3.0 / env.cfg.control_dt)):
         obs, _, terminated, _, _ = env.step(trot.act(obs))

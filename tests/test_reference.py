@@ -8,24 +8,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gcpo_cli.control.trot import TrotController
 from gcpo_cli.env.layout import obs_names
 from gcpo_cli.errors import GcpoError
 from gcpo_cli.reference.dataset import ACTION_COLUMNS, columns, load_dataset
-from tests.conftest import make_batch
+from tests.conftest import trot_batch
 from tests.test_cli import gcpo, run_dirs
 
 
 def test_trot_at_half_a_metre_per_second_moves_forward():
-    command = (
-        "task.command.forward=[0.5,0.5]",
-        "task.command.lateral=[0,0]",
-        "task.command.yaw_rate=[0,0]",
-        "task.max_episode_steps=5000",
-    )
-    env = make_batch(1, command, autoreset=False)
-    obs, _ = env.reset(seed=0)
-    trot = TrotController(env.cfg.robot, 1, env.cfg.control_dt, env.cfg.kp)
+    env, trot, obs = trot_batch(0.5)
     for t in range(int(3.0 / env.cfg.control_dt)):
         obs, _, terminated, _, _ = env.step(trot.act(obs))
         assert not terminated[0], t

@@ -6,6 +6,7 @@ height: 0.45               # m, desired base height
 raibert_gain: 0.05         # s, touchdown shift per m/s of velocity error
 stance_gain: 0.5           # stance speed per m/s of velocity error
 velocity_integral: 1.0     # 1/s, integral feedback on the velocity error
+integral_limit: 0.2        # m/s, bound on what the integral adds to the stance speed
 attitude_gain: 1.5         # feet rotated against roll/pitch, per rad
 attitude_damping: 0.0      # s
 gravity_compensation: 0.3  # share of the weight fed forward through J^T F / k_p

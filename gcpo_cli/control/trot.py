@@ -49,6 +49,7 @@ class TrotParams:
     attitude_damping: float = 0.0  # s, the same per rad/s of roll/pitch rate
     gravity_compensation: float = 0.3  # share of the weight fed forward through J^T F / k_p
     velocity_integral: float = 1.0  # 1/s, integral of the velocity error in the stance speed
+    integral_limit: float = 0.2  # m/s, the most the integral term may add to the stance speed
     yaw_gain: float = 1.0  # extra stance turning per rad/s of yaw-rate error
     acceleration: float = 1.0  # m/s^2 (and rad/s^2): the controller ramps towards the command
 
@@ -117,7 +118,9 @@ class TrotController:
         self.v_ref += np.clip(cmd - self.v_ref, -step, step)
         v_cmd = self.v_ref[:, :2]
         error = self.v_ref - np.column_stack([v, obs[:, _S["angular_velocity"]][:, 2]])
-        self.v_int += error[:, :2] * dt
+        # integral of the velocity error, bounded so that its share stays within integral_limit
+        bound = p.integral_limit / max(p.velocity_integral, 1e-9)
+        self.v_int = np.clip(self.v_int + error[:, :2] * dt, -bound, bound)
         yaw_rate = self.v_ref[:, 2] + p.yaw_gain * error[:, 2]
 
         self.phase = (self.phase + dt / p.period) % 1.0

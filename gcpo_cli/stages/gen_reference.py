@@ -27,7 +27,7 @@ from gcpo_cli.env.layout import obs_names, obs_slices
 from gcpo_cli.errors import require
 from gcpo_cli.reference.dataset import ACTION_COLUMNS, META_COLUMNS, write_dataset
 from gcpo_cli.runs import run_dir, save_config, seed_everything, write_json
-from gcpo_cli.stage import resolved
+from gcpo_cli.stage import require_batch, resolved
 
 _CMD = obs_slices()["command"]
 
@@ -64,18 +64,7 @@ def schedule(cfg: DictConfig, dt: float, rng: np.random.Generator) -> list[Segme
 def validate(cfg: DictConfig) -> None:
     env = env_config(resolved(cfg))
     g = cfg.gen_reference
-    require(
-        isinstance(g.num_envs, int) and g.num_envs >= 1,
-        "gen_reference.num_envs",
-        g.num_envs,
-        "an integer >= 1",
-    )
-    require(
-        isinstance(g.workers, int) and 1 <= g.workers <= g.num_envs,
-        "gen_reference.workers",
-        g.workers,
-        f"an integer in [1, gen_reference.num_envs={g.num_envs}]",
-    )
+    require_batch(g, "gen_reference")
     require(
         isinstance(g.random_segments, int) and g.random_segments >= 0,
         "gen_reference.random_segments",

@@ -17,7 +17,7 @@ from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.errors import require
 from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
-from gcpo_cli.stage import resolved
+from gcpo_cli.stage import require_batch, resolved
 
 CONTROLLERS = ("stand", "replay")
 
@@ -37,18 +37,7 @@ def validate(cfg: DictConfig) -> None:
         r.duration_s,
         "a duration > 0 s",
     )
-    require(
-        isinstance(r.num_envs, int) and r.num_envs >= 1,
-        "rollout.num_envs",
-        r.num_envs,
-        "an integer >= 1",
-    )
-    require(
-        isinstance(r.workers, int) and 1 <= r.workers <= r.num_envs,
-        "rollout.workers",
-        r.workers,
-        f"an integer in [1, rollout.num_envs={r.num_envs}]",
-    )
+    require_batch(r, "rollout")
     require(r.integral_gain >= 0, "rollout.integral_gain", r.integral_gain, ">= 0 1/s")
     if r.controller == "replay":
         require(
