@@ -15,10 +15,10 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
   J^T F / k_p that would let the PD actuator carry the robot's weight without sagging.
 
 Status: not yet the reference controller the paper's guidance needs. It trots in place and
-turns its feet on the spot with two feet down at every step, tracks 0.25 and 0.5 m/s forward
-(settled RMS 0.05-0.06 m/s) but loses feet at 0.5 m/s and falls at 0.8 m/s, reaches half of a
-lateral command before its feet leave the eta region, and barely turns (yaw). The measured
-table, from ``gcpo gen-reference``, is in BENCHMARKS.md.
+steps on the spot with two feet down at every step, tracks 0.25 and 0.5 m/s forward without a
+fall (settled RMS 0.06-0.07 m/s, a few steps on one foot at 0.5 m/s), falls at 0.8 m/s, reaches
+under half of a lateral command before its feet leave the eta region, and barely turns. The
+measured table, from ``gcpo gen-reference``, is in BENCHMARKS.md.
 """
 
 from __future__ import annotations
