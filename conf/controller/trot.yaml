@@ -10,5 +10,5 @@ integral_limit: 0.2        # m/s, bound on what the integral adds to the stance 
 attitude_gain: 1.5         # feet rotated against roll/pitch, per rad
 attitude_damping: 0.0      # s
 gravity_compensation: 0.3  # share of the weight fed forward through J^T F / k_p
-yaw_gain: 1.0              # stance turning per rad/s of yaw-rate error
+yaw_gain: 0.0              # stance turning per rad/s of yaw-rate error; 1.0 turns it the wrong way
 acceleration: 1.0          # m/s^2, ramp towards the commanded velocity

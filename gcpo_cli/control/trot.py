@@ -15,10 +15,10 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
   J^T F / k_p that would let the PD actuator carry the robot's weight without sagging.
 
 Status: not yet the reference controller the paper's guidance needs. It trots in place and
-steps on the spot with two feet down at every step, tracks 0.25 and 0.5 m/s forward without a
-fall (settled RMS 0.06-0.07 m/s, a few steps on one foot at 0.5 m/s), falls at 0.8 m/s, reaches
-under half of a lateral command before its feet leave the eta region, and barely turns. The
-measured table, from ``gcpo gen-reference``, is in BENCHMARKS.md.
+steps on the spot with two feet down at every step and holds every forward command up to
+0.8 m/s for 10 s without a fall, but loses foot contact at speed (0.5 m/s: 0.15 m/s RMS, 5 % of
+steps on one foot), its feet leave the eta region sideways, and it barely turns. The measured
+table, from ``gcpo gen-reference``, is in BENCHMARKS.md.
 """
 
 from __future__ import annotations
@@ -50,7 +50,9 @@ class TrotParams:
     gravity_compensation: float = 0.3  # share of the weight fed forward through J^T F / k_p
     velocity_integral: float = 1.0  # 1/s, integral of the velocity error in the stance speed
     integral_limit: float = 0.2  # m/s, the most the integral term may add to the stance speed
-    yaw_gain: float = 1.0  # extra stance turning per rad/s of yaw-rate error
+    # extra stance turning per rad/s of yaw-rate error; off, because the yaw rate oscillates at
+    # the gait frequency and 1.0 was measured to turn the robot the wrong way
+    yaw_gain: float = 0.0
     acceleration: float = 1.0  # m/s^2 (and rad/s^2): the controller ramps towards the command
 
 
