@@ -8,6 +8,7 @@ origin of the joint it carries, its centre of mass and (through mass x length^2)
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 from collections.abc import Mapping, Sequence
@@ -144,13 +145,12 @@ class RobotDescription:
 
     def foot_positions(self, q: np.ndarray) -> np.ndarray:
         """Forward kinematics: feet in the base frame, (..., 4, 3) for q of shape (..., 12)."""
-        q = np.asarray(q, dtype=float).reshape(*np.shape(q)[:-1], 4, 3)
-        out = np.empty(q.shape[:-1] + (3,))
-        for i, leg in enumerate(self.legs):
-            p = leg.kfe_origin + _rot_y(q[..., i, 2]) @ leg.foot_in_shank
-            p = leg.hfe_origin + np.einsum("...ij,...j->...i", _rot_y(q[..., i, 1]), p)
-            out[..., i, :] = leg.haa_origin + np.einsum("...ij,...j->...i", _rot_x(q[..., i, 0]), p)
-        return out
+        from gcpo_cli.robot.kinematics import Geometry, legs
+
+        q = np.asarray(q, dtype=float)
+        flat = q.reshape(-1, 12)
+        geometry = Geometry.of([self]).subset(np.zeros(len(flat), dtype=int))
+        return legs(geometry, flat).feet.reshape(*q.shape[:-1], 4, 3)
 
     @property
     def nominal_feet(self) -> np.ndarray:
@@ -162,28 +162,16 @@ class RobotDescription:
         """Base height with the nominal pose and the feet just touching flat ground."""
         return float(-self.nominal_feet[:, 2].mean() + self.foot_radius)
 
-    def digest(self) -> str:
-        """Short hash of everything that defines the robot, for dataset and checkpoint checks."""
+    @functools.cached_property
+    def _digest(self) -> str:
         payload = json.dumps(
             {"spec": self.spec, "mass": self.mass_scale.tolist(), "size": self.size_scale.tolist()},
             sort_keys=True,
         )
         return hashlib.sha256(payload.encode()).hexdigest()[:16]
 
+    def digest(self) -> str:
+        """Short hash of everything that defines the robot, for dataset and checkpoint checks.
 
-def _rot_x(angle: np.ndarray | float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    one, zero = np.ones_like(c), np.zeros_like(c)
-    return np.stack(
-        [np.stack([one, zero, zero], -1), np.stack([zero, c, -s], -1), np.stack([zero, s, c], -1)],
-        -2,
-    )
-
-
-def _rot_y(angle: np.ndarray | float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    one, zero = np.ones_like(c), np.zeros_like(c)
-    return np.stack(
-        [np.stack([c, zero, s], -1), np.stack([zero, one, zero], -1), np.stack([-s, zero, c], -1)],
-        -2,
-    )
+        Computed once per description: the environment compares digests at every reset."""
+        return self._digest
