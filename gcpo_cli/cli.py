@@ -44,5 +44,13 @@ def gen_reference(ctx: typer.Context) -> None:
     run_stage("gen_reference", "gcpo gen-reference", stage.run, stage.validate, list(ctx.args))
 
 
+@app.command("fit-actuator", context_settings=_HYDRA_ARGS)
+def fit_actuator(ctx: typer.Context) -> None:
+    """Collect drive data (or read a real log) and fit the actuator network to it."""
+    from gcpo_cli.stages import fit_actuator as stage
+
+    run_stage("fit_actuator", "gcpo fit-actuator", stage.run, stage.validate, list(ctx.args))
+
+
 def main() -> None:
     app()

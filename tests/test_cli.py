@@ -90,16 +90,56 @@ def test_cfg_job_prints_without_running(tmp_path):
         (("rollout.num_envs=0",), "rollout.num_envs"),
         (("no_such_key=1",), "no_such_key"),
         (("-m", "sim.control_dt=0.0025,-1"), "sim.control_dt"),
+        (("actuator=net",), "fit one with 'gcpo fit-actuator fit_actuator.name=anydrive'"),
+        (("actuator=sea", "actuator.max_speed=5.0"), "actuator.full_torque_speed"),
+        (("fit-actuator", "fit_actuator.logs=nolog.csv"), "no drive log at 'nolog.csv'"),
+        (("fit-actuator", "fit_actuator.network.hidden=[32,0]"), "fit_actuator.network.hidden"),
+        (("fit-actuator", "actuator=net"), "actuator.path"),
     ],
 )
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, needle):
-    res = gcpo("rollout", *args, cwd=tmp_path)
+    stage = "rollout"
+    if args[0] == "fit-actuator":
+        stage, args = args[0], args[1:]
+    res = gcpo(stage, *args, cwd=tmp_path)
     assert res.returncode == 2, (res.stdout, res.stderr)
     lines = [ln for ln in res.stderr.splitlines() if ln.strip() and "pybullet build" not in ln]
     assert len(lines) == 1 and lines[0].startswith("gcpo: error:") and needle in lines[0], lines
     assert "Traceback" not in res.stderr
-    assert not run_dirs(tmp_path, "rollout")
+    assert not run_dirs(tmp_path, stage)
     assert not (tmp_path / "data").exists()
+
+
+def test_fit_actuator_smoke_leaves_a_network_the_environment_runs_on(tmp_path):
+    res = gcpo("fit-actuator", "debug=smoke", "fit_actuator.name=tiny", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    (out,) = run_dirs(tmp_path, "fit-actuator")
+    summary = json.loads((out / "summary.json").read_text())
+    rmse = summary["rmse_nm"]
+    assert rmse["network"]["val"] < rmse["ideal_pd"]["val"]
+    assert summary["samples"]["val"] > 0 and summary["samples"]["train"] > 0
+    assert (out / "torque_fit.png").read_bytes()[:4] == b"\x89PNG"
+    data = tmp_path / "data" / "actuator"
+    log = pd.read_parquet(data / "tiny.parquet")
+    assert list(log.columns[:3]) == ["segment", "time_s", "joint"] and len(log) % 12 == 0
+    assert (data / "tiny.torchscript.pt").exists() and (data / "tiny.json").exists()
+    # the collected data is itself a valid log: refit from it
+    res = gcpo(
+        "fit-actuator",
+        "debug=smoke",
+        "fit_actuator.name=again",
+        "fit_actuator.logs=data/actuator/tiny.parquet",
+        cwd=tmp_path,
+    )
+    assert res.returncode == 0, res.stderr
+    res = gcpo(
+        "rollout",
+        "debug=smoke",
+        "actuator=net",
+        "actuator.path=data/actuator/tiny.pt",
+        cwd=tmp_path,
+    )
+    assert res.returncode == 0, res.stderr
 
 
 def test_replay_targets_from_csv(tmp_path):

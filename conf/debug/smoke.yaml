@@ -11,3 +11,14 @@ gen_reference:
   schedule:
     - {command: [0.5, 0.0, 0.0], duration_s: 3.0}
   random_segments: 0
+fit_actuator:
+  collect:
+    num_envs: 2
+    hang_s: 2.0
+    stand_s: 2.0
+    trot_s: 2.0
+  train:
+    epochs: 15
+    patience: 5
+  split:
+    block_s: 0.5

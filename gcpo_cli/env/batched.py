@@ -12,6 +12,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
+from gcpo_cli.actuator.factory import make_actuator
 from gcpo_cli.env import constraints as C
 from gcpo_cli.env import rewards as R
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, REWARD_NAMES, RHO_NAMES, EnvConfig
@@ -65,6 +66,7 @@ class BatchedANYmalEnv(VectorEnv):
         self.noise_scale = cfg.randomization.noise_scale
         self.reward_scale = cfg.curriculum_scale
         self.sim = PyBulletSim(num_envs, cfg.robot, cfg.foot_friction, cfg.ground_friction)
+        self.actuator = make_actuator(cfg.actuator, num_envs)
         self._spawn(None)
         n = num_envs
         self.draws: list[EpisodeDraw | None] = [None] * n
@@ -95,6 +97,18 @@ class BatchedANYmalEnv(VectorEnv):
         """Replace the commanded velocity (N, 3) mid-episode: forward, lateral, yaw rate."""
         self.command[:] = np.asarray(command, dtype=float).reshape(self.num_envs, 3)
 
+    def hang(self, env_ids: np.ndarray, height: float) -> None:
+        """Lift the bases by ``height`` and hold them there, legs free (a test rig); the next
+        reset of an instance lets it go."""
+        ids = np.asarray(env_ids)
+        s, zeros = self.state, np.zeros((len(ids), 3))
+        lifted = s.base_pos[ids] + [0.0, 0.0, height]
+        self.sim.reset_state(ids, lifted, s.base_quat[ids], zeros, zeros, s.q[ids], s.qd[ids])
+        self.sim.hold_base(ids, True)
+        fresh = self.sim.read(ids)
+        for name, value in vars(fresh).items():
+            getattr(self.state, name)[ids] = value
+
     # -- reset ---------------------------------------------------------------------------------
     def _spawn(self, seed: int | None) -> None:
         """Two streams per instance (episode draws, step noise) from the seed."""
@@ -119,6 +133,7 @@ class BatchedANYmalEnv(VectorEnv):
             for i, d in zip(ids, draws, strict=True)
             if self.draws[i] is None or d.robot.digest() != self.draws[i].robot.digest()
         ]
+        self.sim.hold_base(ids, False)
         if rebuild:
             self.sim.build(np.array([i for i, _ in rebuild]), [r for _, r in rebuild])
         for i, d in zip(ids, draws, strict=True):
@@ -148,6 +163,7 @@ class BatchedANYmalEnv(VectorEnv):
         self._action_hist[ids] = q0[:, None, :]
         self._qd_hist[ids] = 0.0
         self._filtered[ids] = q0
+        self.actuator.reset(ids, q0)
         self._q_prev[ids] = q0
         self._foot_vel_prev[ids] = self.state.foot_vel[ids]
         self._com_vel_prev[ids] = self.state.com_vel[ids]
@@ -169,11 +185,13 @@ class BatchedANYmalEnv(VectorEnv):
         target = actions if act_noise is None else actions + act_noise
         k = self._k_damp[:, None]
         self._filtered = k * target + (1.0 - k) * self._filtered
-        for _ in range(cfg.substeps):
-            pd = cfg.kp * (self._filtered - s.q) - cfg.kd * s.qd
-            self.torque = np.clip(
-                self._torque_scale[:, None] * pd, -cfg.torque_limit, cfg.torque_limit
-            )
+        drive = self.actuator
+        for sub in range(cfg.substeps):
+            if sub == 0 or not drive.hold:
+                tau = drive(self._filtered, s.q, s.qd, self._dt)
+                self.torque = np.clip(
+                    self._torque_scale[:, None] * tau, -cfg.torque_limit, cfg.torque_limit
+                )
             s = self.state = self.sim.step(self.torque)
         self.steps += 1
         reward, terms, costs, eta = self._evaluate(s)
@@ -200,6 +218,7 @@ class BatchedANYmalEnv(VectorEnv):
             "eta": eta,
             "termination_cause": causes,
             "torque": self.torque.copy(),
+            "joint_target": self._filtered.copy(),  # what the actuator was asked to track
             "contacts": s.foot_force > cfg.contact_threshold,
         }
         done = terminated | truncated

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from gcpo_cli.actuator.factory import check as check_actuator
 from gcpo_cli.env.layout import OBS_BLOCKS
 from gcpo_cli.errors import require
 from gcpo_cli.robot import RobotDescription
@@ -212,7 +213,8 @@ class EnvConfig:
     foot_friction: float
     ground_friction: float
     contact_threshold: float
-    kp: float
+    actuator: dict  # the actuator group (type pd, sea or net and its parameters)
+    kp: float  # position gain of the actuator; model-based controllers use it too
     kd: float
     torque_limit: float
     randomization: Randomization
@@ -236,7 +238,7 @@ class EnvConfig:
             sim.get("backend"),
             "one of ['pybullet']",
         )
-        require(act.get("type") == "pd", "actuator.type", act.get("type"), "one of ['pd']")
+        check_actuator(act)
         substeps = sim["substeps"]
         require(
             isinstance(substeps, int) and substeps >= 1, "sim.substeps", substeps, "an integer >= 1"
@@ -274,6 +276,7 @@ class EnvConfig:
             foot_friction=_positive(sim["foot_friction"], "sim.foot_friction"),
             ground_friction=_positive(sim["ground_friction"], "sim.ground_friction"),
             contact_threshold=float(sim["contact_threshold"]),
+            actuator=dict(act),
             kp=_positive(act["kp"], "actuator.kp"),
             kd=float(act["kd"]),
             torque_limit=_positive(act["torque_limit"], "actuator.torque_limit"),

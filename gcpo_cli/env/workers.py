@@ -33,6 +33,7 @@ _FIXED = [
     ("final_obs", OBS_DIM),
     ("_final_obs", 1),
     ("torque", ACTION_DIM),
+    ("joint_target", ACTION_DIM),
     ("contacts", 4),
 ]
 
@@ -83,6 +84,7 @@ class _Shard:
         t[:, c["costs"]] = info["costs"]
         t[:, c["eta"]] = info["eta"]
         t[:, c["torque"]] = info["torque"]
+        t[:, c["joint_target"]] = info["joint_target"]
         t[:, c["contacts"]] = info["contacts"]
         t[:, c["terms"]] = np.stack([info["reward_terms"][n] for n in self.names], 1)
         done = info.get("_final_obs")
@@ -227,6 +229,7 @@ class ProcessVectorEnv(VectorEnv):
             "eta": t[:, c["eta"]].astype(bool),
             "termination_cause": causes,
             "torque": t[:, c["torque"]],
+            "joint_target": t[:, c["joint_target"]],
             "contacts": t[:, c["contacts"]].astype(bool),
         }
         done = t[:, c["_final_obs"].start].astype(bool)

@@ -40,6 +40,7 @@ class PyBulletSim:
         self._push_force = np.zeros((num_envs, 3))
         self._push_left = np.zeros(num_envs)
         self._dt = np.full(num_envs, 1.0 / 240.0)
+        self._holds: dict[int, int] = {}  # env -> fixed-base constraint (hold_base)
         self.build(np.arange(num_envs), [robot] * num_envs)
 
     def _urdf_path(self, robot: RobotDescription) -> str:
@@ -55,6 +56,7 @@ class PyBulletSim:
             c = self._clients[i]
             if self._bodies[i] >= 0:
                 pybullet.removeBody(self._bodies[i], physicsClientId=c)
+                self._holds.pop(i, None)  # its constraints went with it
             body = pybullet.loadURDF(
                 self._urdf_path(robot),
                 [0, 0, robot.nominal_base_height],
@@ -101,6 +103,27 @@ class PyBulletSim:
         for k, i in enumerate(env_ids):
             pybullet.setTimeStep(float(dt[k]), physicsClientId=self._clients[i])
         self._dt[env_ids] = dt
+
+    def hold_base(self, env_ids, held: bool) -> None:
+        """Fix the base where it is (a robot hanging in a test rig), or let it go again."""
+        for i in env_ids:
+            c, b = self._clients[i], self._bodies[i]
+            if self._holds.get(i) is not None:
+                pybullet.removeConstraint(self._holds.pop(i), physicsClientId=c)
+            if held:
+                pos, quat = pybullet.getBasePositionAndOrientation(b, physicsClientId=c)
+                self._holds[i] = pybullet.createConstraint(
+                    b,
+                    -1,
+                    -1,
+                    -1,
+                    pybullet.JOINT_FIXED,
+                    [0, 0, 0],
+                    [0, 0, 0],
+                    pos,
+                    childFrameOrientation=quat,
+                    physicsClientId=c,
+                )
 
     def apply_base_force(self, env_ids, force, duration) -> None:
         self._push_force[env_ids] = force

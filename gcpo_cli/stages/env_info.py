@@ -27,7 +27,7 @@ def run(cfg: DictConfig) -> None:
     console.print(_layout_table(env))
     console.print(
         f"[bold]Action[/]: 12 desired joint positions {list(JOINT_NAMES)}, "
-        f"every {env.control_dt * 1e3:.2f} ms, PD kp={env.kp} kd={env.kd}, "
+        f"every {env.control_dt * 1e3:.2f} ms, actuator {_actuator(env.actuator)}, "
         f"torques clipped to +-{env.torque_limit} Nm"
     )
     console.print(
@@ -84,3 +84,9 @@ def _layout_table(env: EnvConfig) -> Table:
         noise = "off" if std is None else f"{std[sl.start]:g}"
         table.add_row(name, f"{sl.start}..{sl.stop - 1}", noise)
     return table
+
+
+def _actuator(act: dict) -> str:
+    if act["type"] == "net":
+        return f"network {act['path']}"
+    return f"{'ideal PD' if act['type'] == 'pd' else 'series-elastic drive'} kp={act['kp']} kd={act['kd']}"

@@ -1,0 +1,1 @@
+"""Actuator models: the ideal PD, the series-elastic drive model and the actuator network."""

@@ -1,0 +1,149 @@
+"""Drive data from the simulated robot: the drive model under the motions a policy will ask of it.
+
+Three scenarios run one after another on ``num_envs`` robots, each logging at every control step
+the target sent to the drive, the joint position and velocity it saw, and the torque it gave:
+
+- ``hang``: the base held in the air, every joint excited independently by random steps and
+  chirps (a test rig: large errors and fast motions without ground contact);
+- ``stand``: on the ground, the same excitation at ``stand_scale`` of the amplitude around the
+  standing pose (loaded joints);
+- ``trot``: the trot controller with random commands from the task's ranges (the gait).
+
+No-go (eta) terminations are off, so that only real falls end a stretch; a fall starts a new
+segment, as the history of a drive does not carry over a reset.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from rich.progress import Progress
+
+from gcpo_cli.actuator.logs import SIGNALS, DriveSegment
+from gcpo_cli.control.trot import TrotController, TrotParams
+from gcpo_cli.env.config import EnvConfig
+from gcpo_cli.env.layout import obs_slices
+
+
+@dataclass(frozen=True)
+class CollectParams:
+    num_envs: int = 4
+    hang_s: float = 15.0
+    stand_s: float = 15.0
+    trot_s: float = 30.0
+    hang_height: float = 0.3  # m the base is lifted for hanging
+    step_amplitude: float = 0.5  # rad, random step targets around the nominal pose
+    chirp_amplitude: float = 0.3  # rad
+    chirp_hz: tuple[float, float] = (0.5, 10.0)  # frequencies a chirp sweeps between
+    piece_s: tuple[float, float] = (0.1, 0.8)  # durations of the steps and chirps
+    stand_scale: float = 0.25  # excitation while standing, share of the hanging amplitude
+    command_s: float = 2.0  # trot: a new random command this often
+
+
+def excitation(
+    rng: np.random.Generator, steps: int, n: int, dt: float, p: CollectParams
+) -> np.ndarray:
+    """(steps, n, 12) joint offsets: pieces of random steps and linear chirps, per joint."""
+    out = np.zeros((steps, n, 12))
+    for i in range(n):
+        for j in range(12):
+            t0 = 0
+            while t0 < steps:
+                length = int(rng.uniform(*p.piece_s) / dt)
+                t = np.arange(min(length, steps - t0)) * dt
+                if rng.random() < 0.5:
+                    piece = np.full(len(t), rng.uniform(-p.step_amplitude, p.step_amplitude))
+                else:
+                    f0, f1 = np.sort(rng.uniform(*p.chirp_hz, size=2))
+                    rate = (f1 - f0) / max(length * dt, dt)
+                    phase = 2 * np.pi * (f0 * t + 0.5 * rate * t**2) + rng.uniform(0, 2 * np.pi)
+                    piece = p.chirp_amplitude * np.sin(phase)
+                out[t0 : t0 + len(t), i, j] = piece
+                t0 += len(t)
+    return out
+
+
+class _Recorder:
+    """Per-environment lists of rows, cut into segments at resets."""
+
+    def __init__(self, n: int) -> None:
+        self.open: list[dict[str, list]] = [self._empty() for _ in range(n)]
+        self.done: list[DriveSegment] = []
+
+    @staticmethod
+    def _empty() -> dict[str, list]:
+        return {s: [] for s in SIGNALS}
+
+    def add(self, target, q, qd, torque) -> None:
+        for i, rows in enumerate(self.open):
+            for name, value in zip(SIGNALS, (target, q, qd, torque), strict=True):
+                rows[name].append(value[i].copy())
+
+    def cut(self, env_ids) -> None:
+        for i in env_ids:
+            rows = self.open[i]
+            if rows["torque"]:
+                self.done.append(DriveSegment(**{s: np.array(v) for s, v in rows.items()}))
+            self.open[i] = self._empty()
+
+
+def collect(
+    cfg: EnvConfig, p: CollectParams, seed: int, trot: TrotParams, progress: bool = False
+) -> list[DriveSegment]:
+    """Run the scenarios on the configured actuator and return the drive data, by segment."""
+    from gcpo_cli.env.batched import BatchedANYmalEnv
+
+    n, dt = p.num_envs, cfg.control_dt
+    rng = np.random.default_rng(seed)
+    env = BatchedANYmalEnv(cfg, n)
+    rec = _Recorder(n)
+    nominal = np.tile(cfg.robot.nominal_q, (n, 1))
+    controller = TrotController(cfg.robot, n, dt, cfg.kp, trot)
+    command_slice = obs_slices()["command"]
+    low, high = cfg.command_low, cfg.command_high
+
+    every = max(1, int(p.command_s / dt))
+
+    def trot_policy(t: int, obs: np.ndarray) -> np.ndarray:
+        if t % every == 0:
+            env.set_command(rng.uniform(low, high, size=(n, 3)))
+        obs = obs.copy()
+        obs[:, command_slice] = env.command
+        return controller.act(obs)
+
+    def run(steps: int, policy: Callable[[int, np.ndarray], np.ndarray], obs, bar, task) -> None:
+        for t in range(steps):
+            q, qd = env.state.q.copy(), env.state.qd.copy()
+            obs, _, terminated, truncated, info = env.step(policy(t, obs))
+            rec.add(info["joint_target"], q, qd, info["torque"])
+            done = np.flatnonzero(terminated | truncated)
+            if len(done):
+                rec.cut(done)
+                controller.reset(done)
+            bar.advance(task)
+        rec.cut(range(n))
+
+    plan = [
+        ("hang", int(p.hang_s / dt)),
+        ("stand", int(p.stand_s / dt)),
+        ("trot", int(p.trot_s / dt)),
+    ]
+    with Progress(disable=not progress, transient=True) as bar:
+        task = bar.add_task("collect drive data", total=sum(s for _, s in plan))
+        for k, (name, steps) in enumerate(plan):
+            if steps == 0:
+                continue
+            obs, _ = env.reset(seed=seed + k)
+            if name == "trot":
+                controller.reset(np.arange(n))
+                run(steps, trot_policy, obs, bar, task)
+                continue
+            if name == "hang":
+                env.hang(np.arange(n), p.hang_height)
+            scale = 1.0 if name == "hang" else p.stand_scale
+            wiggle = scale * excitation(rng, steps, n, dt, p)
+            run(steps, lambda t, obs, w=wiggle: nominal + w[t], obs, bar, task)
+    env.close()
+    return rec.done

@@ -1,0 +1,125 @@
+"""The actuator network of Hwangbo et al. (2019) and the environment's batched runner for it.
+
+An MLP with softsign activations maps the joint position error (target - measured) and the joint
+velocity, each at the current control step and two earlier samples ``spacing`` steps apart, to
+the joint torque; one network serves all 12 joints. The input and output normalisation are
+buffers of the module, so they travel with the weights, into the TorchScript copy too.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from gcpo_cli.errors import GcpoError
+from gcpo_cli.runs import atomic_write
+
+FORMAT = "gcpo-actuator-net/1"
+HISTORY = 3  # samples of each input: now, now - spacing, now - 2 spacing
+
+
+def input_names(spacing: int) -> list[str]:
+    lags = [k * spacing for k in range(HISTORY)]
+    return [f"position_error_t-{lag}" for lag in lags] + [f"velocity_t-{lag}" for lag in lags]
+
+
+class ActuatorNet(nn.Module):
+    """(B, 6) inputs -> (B, 1) torque, normalisation included."""
+
+    def __init__(self, hidden: list[int]) -> None:
+        super().__init__()
+        layers: list[nn.Module] = []
+        width = 2 * HISTORY
+        for h in hidden:
+            layers += [nn.Linear(width, h), nn.Softsign()]
+            width = h
+        layers.append(nn.Linear(width, 1))
+        self.mlp = nn.Sequential(*layers)
+        self.register_buffer("in_mean", torch.zeros(2 * HISTORY))
+        self.register_buffer("in_std", torch.ones(2 * HISTORY))
+        self.register_buffer("out_mean", torch.zeros(1))
+        self.register_buffer("out_std", torch.ones(1))
+
+    def set_normaliser(self, x: np.ndarray, y: np.ndarray) -> None:
+        """Per-input mean and spread of the training data (the spread floored, so that a
+        constant input does not blow up)."""
+        self.in_mean.copy_(torch.as_tensor(x.mean(0)))
+        self.in_std.copy_(torch.as_tensor(np.maximum(x.std(0), 1e-3)))
+        self.out_mean.copy_(torch.as_tensor(y.mean(keepdims=True)))
+        self.out_std.copy_(torch.as_tensor(np.maximum(y.std(keepdims=True), 1e-3)))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.mlp((x - self.in_mean) / self.in_std) * self.out_std + self.out_mean
+
+
+def save(net: ActuatorNet, path: Path, spacing: int, meta: dict) -> Path:
+    """``path`` (state dict + architecture, for ``torch.load(weights_only=True)``) and a
+    TorchScript copy beside it; both written atomically. Returns the TorchScript path."""
+    hidden = [m.out_features for m in net.mlp if isinstance(m, nn.Linear)][:-1]
+    payload = {
+        "format": FORMAT,
+        "hidden": hidden,
+        "spacing": spacing,
+        "inputs": input_names(spacing),
+        "state_dict": {k: v.detach().clone() for k, v in net.state_dict().items()},
+        "meta": meta,
+    }
+    atomic_write(path, lambda p: torch.save(payload, p))
+    with warnings.catch_warnings():  # deprecated in torch 2.9+, but the format users load in C++
+        warnings.simplefilter("ignore", DeprecationWarning)
+        scripted = torch.jit.script(net.eval())
+    ts_path = path.with_suffix(".torchscript.pt")
+    atomic_write(ts_path, lambda p: scripted.save(str(p)))
+    return ts_path
+
+
+def load(path: str | Path) -> tuple[ActuatorNet, int, dict]:
+    """The network, its history spacing and its metadata; a clear error for a missing file."""
+    from gcpo_cli.actuator.factory import check
+
+    path = Path(path)
+    check({"type": "net", "path": str(path)})
+    payload = torch.load(path, weights_only=True, map_location="cpu")
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise GcpoError(f"actuator.path: '{path}' is not a gcpo actuator network ({FORMAT})")
+    net = ActuatorNet(list(payload["hidden"]))
+    net.load_state_dict(payload["state_dict"])
+    return net.eval(), int(payload["spacing"]), dict(payload["meta"])
+
+
+class NetActuator:
+    """The network as the environment's actuator: one batched call per control step for all
+    environments and joints, its input history kept in preallocated ring buffers."""
+
+    hold = True  # one torque per control step, held over the substeps
+
+    def __init__(self, path: str | Path, num_envs: int) -> None:
+        self.net, self.spacing, self.meta = load(path)
+        depth = (HISTORY - 1) * self.spacing + 1
+        self._error = np.zeros((num_envs, depth, 12))
+        self._velocity = np.zeros((num_envs, depth, 12))
+        self._now = 0
+        self._lags = np.arange(HISTORY) * self.spacing
+        self._x = torch.zeros(num_envs, 12, 2 * HISTORY)
+        self._xn = self._x.numpy()  # shares memory with the input tensor
+
+    def reset(self, env_ids: np.ndarray, q: np.ndarray) -> None:
+        """A robot at rest on its targets: no error, no velocity in the history."""
+        self._error[env_ids] = 0.0
+        self._velocity[env_ids] = 0.0
+
+    def __call__(self, target, q, qd, dt) -> np.ndarray:
+        depth = self._error.shape[1]
+        self._now = (self._now + 1) % depth
+        self._error[:, self._now] = target - q
+        self._velocity[:, self._now] = qd
+        rows = (self._now - self._lags) % depth
+        self._xn[..., :HISTORY] = self._error[:, rows].transpose(0, 2, 1)
+        self._xn[..., HISTORY:] = self._velocity[:, rows].transpose(0, 2, 1)
+        with torch.inference_mode():
+            tau = self.net(self._x.view(-1, 2 * HISTORY))
+        return tau.view(-1, 12).numpy().astype(float)
