@@ -6,6 +6,9 @@ Everything after the subcommand goes to Hydra unchanged: overrides (``sim=pybull
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Annotated
+
 import typer
 
 from gcpo_cli.stage import run_stage
@@ -50,6 +53,37 @@ def fit_actuator(ctx: typer.Context) -> None:
     from gcpo_cli.stages import fit_actuator as stage
 
     run_stage("fit_actuator", "gcpo fit-actuator", stage.run, stage.validate, list(ctx.args))
+
+
+@app.command("train", context_settings=_HYDRA_ARGS)
+def train(ctx: typer.Context) -> None:
+    """Train a policy: PPO, CPPO (aCPPO + hCPPO) or GCPO (Alg. 1), on the actuator network."""
+    from gcpo_cli.stages import train as stage
+
+    run_stage("train", "gcpo train", stage.run, stage.validate, list(ctx.args))
+
+
+@app.command("export")
+def export(
+    checkpoint: Annotated[
+        Path, typer.Argument(help="a checkpoint, e.g. <run>/checkpoints/last.pt")
+    ],
+    out: Annotated[
+        Path | None, typer.Option(help="directory (default: the checkpoint's run)")
+    ] = None,
+) -> None:
+    """Write the policy (normaliser included) as TorchScript and ONNX for deployment."""
+    from gcpo_cli.errors import GcpoError
+    from gcpo_cli.rl.checkpoint import export as export_policy
+    from gcpo_cli.stage import fail
+
+    target = out if out is not None else checkpoint.resolve().parent.parent
+    try:
+        paths = export_policy(checkpoint, target)
+    except GcpoError as exc:
+        fail(str(exc))
+    for path in paths:
+        typer.echo(f"wrote {path}")
 
 
 def main() -> None:

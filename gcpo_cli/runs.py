@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import random
+import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -24,6 +25,9 @@ def run_dir() -> Path:
 def seed_everything(seed: int) -> None:
     random.seed(seed)
     np.random.seed(seed % 2**32)
+    torch = sys.modules.get("torch")  # seeded where a stage uses it, never imported for it
+    if torch is not None:
+        torch.manual_seed(seed)
 
 
 def _umask() -> int:

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
-
 from conftest import make_batch
+
 from gcpo_cli.actuator.analytic import SeaDrive, SeaParams
 from gcpo_cli.actuator.fit import TrainParams, fit, predict, rmse, samples, split_blocks
 from gcpo_cli.actuator.logs import DriveSegment, read_log, write_log

@@ -110,38 +110,6 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, needle)
     assert not (tmp_path / "data").exists()
 
 
-def test_fit_actuator_smoke_leaves_a_network_the_environment_runs_on(tmp_path):
-    res = gcpo("fit-actuator", "debug=smoke", "fit_actuator.name=tiny", cwd=tmp_path)
-    assert res.returncode == 0, res.stderr
-    (out,) = run_dirs(tmp_path, "fit-actuator")
-    summary = json.loads((out / "summary.json").read_text())
-    rmse = summary["rmse_nm"]
-    assert rmse["network"]["val"] < rmse["ideal_pd"]["val"]
-    assert summary["samples"]["val"] > 0 and summary["samples"]["train"] > 0
-    assert (out / "torque_fit.png").read_bytes()[:4] == b"\x89PNG"
-    data = tmp_path / "data" / "actuator"
-    log = pd.read_parquet(data / "tiny.parquet")
-    assert list(log.columns[:3]) == ["segment", "time_s", "joint"] and len(log) % 12 == 0
-    assert (data / "tiny.torchscript.pt").exists() and (data / "tiny.json").exists()
-    # the collected data is itself a valid log: refit from it
-    res = gcpo(
-        "fit-actuator",
-        "debug=smoke",
-        "fit_actuator.name=again",
-        "fit_actuator.logs=data/actuator/tiny.parquet",
-        cwd=tmp_path,
-    )
-    assert res.returncode == 0, res.stderr
-    res = gcpo(
-        "rollout",
-        "debug=smoke",
-        "actuator=net",
-        "actuator.path=data/actuator/tiny.pt",
-        cwd=tmp_path,
-    )
-    assert res.returncode == 0, res.stderr
-
-
 def test_replay_targets_from_csv(tmp_path):
     from gcpo_cli.config import compose
     from gcpo_cli.env.factory import env_config

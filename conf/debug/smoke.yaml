@@ -22,3 +22,17 @@ fit_actuator:
     patience: 5
   split:
     block_s: 0.5
+train:
+  num_envs: 4
+  workers: 1
+  n_steps: 32
+  checkpoint_every: 2
+algo:
+  ppo: {epochs: 2, minibatches: 2}
+  schedule:                # guided, guided, guided + 1 aCPPO, aCPPO x2, 1 hCPPO
+    outer_iterations: 4
+    c_max: 256
+    s_max: 2000
+    lambda_d: -1.0
+    hard_iterations: 1
+    c_max_hard: 128

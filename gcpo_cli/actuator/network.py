@@ -92,34 +92,52 @@ def load(path: str | Path) -> tuple[ActuatorNet, int, dict]:
 
 
 class NetActuator:
-    """The network as the environment's actuator: one batched call per control step for all
-    environments and joints, its input history kept in preallocated ring buffers."""
+    """The network as the environment's actuator: one batched evaluation per control step for
+    all environments and joints, its input history kept in preallocated ring buffers.
+
+    The forward pass runs in NumPy on the network's own weights (float32): at a few hundred
+    rows per call, torch's per-operation overhead costs more than the arithmetic (measured
+    ~120 us per call in torch against ~65 us here). ``tests/test_actuator.py`` checks it against
+    the torch module.
+    """
 
     hold = True  # one torque per control step, held over the substeps
 
     def __init__(self, path: str | Path, num_envs: int) -> None:
-        self.net, self.spacing, self.meta = load(path)
+        net, self.spacing, self.meta = load(path)
+        linear = [m for m in net.mlp if isinstance(m, nn.Linear)]
+        self._layers = [
+            (m.weight.detach().numpy().astype(np.float32), m.bias.detach().numpy()[:, None])
+            for m in linear
+        ]
+        self._in_mean = net.in_mean.numpy()[:, None].astype(np.float32)
+        self._in_scale = (1.0 / net.in_std.numpy()[:, None]).astype(np.float32)
+        self._out = (float(net.out_std), float(net.out_mean))
         depth = (HISTORY - 1) * self.spacing + 1
-        self._error = np.zeros((num_envs, depth, 12))
-        self._velocity = np.zeros((num_envs, depth, 12))
+        self._error = np.zeros((depth, num_envs * 12), dtype=np.float32)
+        self._velocity = np.zeros((depth, num_envs * 12), dtype=np.float32)
+        self._x = np.zeros((2 * HISTORY, num_envs * 12), dtype=np.float32)  # features x rows
         self._now = 0
         self._lags = np.arange(HISTORY) * self.spacing
-        self._x = torch.zeros(num_envs, 12, 2 * HISTORY)
-        self._xn = self._x.numpy()  # shares memory with the input tensor
 
     def reset(self, env_ids: np.ndarray, q: np.ndarray) -> None:
         """A robot at rest on its targets: no error, no velocity in the history."""
-        self._error[env_ids] = 0.0
-        self._velocity[env_ids] = 0.0
+        cols = (np.asarray(env_ids)[:, None] * 12 + np.arange(12)).reshape(-1)
+        self._error[:, cols] = 0.0
+        self._velocity[:, cols] = 0.0
 
     def __call__(self, target, q, qd, dt) -> np.ndarray:
-        depth = self._error.shape[1]
+        depth = len(self._error)
         self._now = (self._now + 1) % depth
-        self._error[:, self._now] = target - q
-        self._velocity[:, self._now] = qd
+        self._error[self._now] = (target - q).reshape(-1)
+        self._velocity[self._now] = qd.reshape(-1)
         rows = (self._now - self._lags) % depth
-        self._xn[..., :HISTORY] = self._error[:, rows].transpose(0, 2, 1)
-        self._xn[..., HISTORY:] = self._velocity[:, rows].transpose(0, 2, 1)
-        with torch.inference_mode():
-            tau = self.net(self._x.view(-1, 2 * HISTORY))
-        return tau.view(-1, 12).numpy().astype(float)
+        np.take(self._error, rows, axis=0, out=self._x[:HISTORY])
+        np.take(self._velocity, rows, axis=0, out=self._x[HISTORY:])
+        h = (self._x - self._in_mean) * self._in_scale
+        for w, b in self._layers[:-1]:
+            h = w @ h + b
+            h /= 1.0 + np.abs(h)  # softsign
+        w, b = self._layers[-1]
+        out = (w @ h + b) * self._out[0] + self._out[1]
+        return out.reshape(-1, 12).astype(float)

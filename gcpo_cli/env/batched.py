@@ -211,7 +211,8 @@ class BatchedANYmalEnv(VectorEnv):
             if terminated.any()
             else np.full(self.num_envs, "", dtype=object)
         )
-        obs = self._observe(obs_noise)
+        clean = self._observe(None)
+        obs = clean if obs_noise is None else (clean + obs_noise).astype(np.float32)
         infos: dict[str, Any] = {
             "costs": costs,
             "reward_terms": terms,
@@ -219,6 +220,7 @@ class BatchedANYmalEnv(VectorEnv):
             "termination_cause": causes,
             "torque": self.torque.copy(),
             "joint_target": self._filtered.copy(),  # what the actuator was asked to track
+            "base_twist": clean[:, [4, 5, 9]],  # true forward, lateral velocity and yaw rate
             "contacts": s.foot_force > cfg.contact_threshold,
         }
         done = terminated | truncated

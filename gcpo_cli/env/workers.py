@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import signal
 from multiprocessing.connection import Connection
 from multiprocessing.shared_memory import SharedMemory
 from typing import Any
@@ -34,6 +35,7 @@ _FIXED = [
     ("_final_obs", 1),
     ("torque", ACTION_DIM),
     ("joint_target", ACTION_DIM),
+    ("base_twist", 3),
     ("contacts", 4),
 ]
 
@@ -85,6 +87,7 @@ class _Shard:
         t[:, c["eta"]] = info["eta"]
         t[:, c["torque"]] = info["torque"]
         t[:, c["joint_target"]] = info["joint_target"]
+        t[:, c["base_twist"]] = info["base_twist"]
         t[:, c["contacts"]] = info["contacts"]
         t[:, c["terms"]] = np.stack([info["reward_terms"][n] for n in self.names], 1)
         done = info.get("_final_obs")
@@ -104,6 +107,7 @@ class _Shard:
 
 def _worker(conn: Connection, plain_cfg: dict, rows: slice, total: int, shm_names: tuple) -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle (it saves)
     cfg = EnvConfig.from_config(plain_cfg)
     width = _columns(reward_term_names(cfg))["terms"].stop
     act_shm, res_shm = SharedMemory(shm_names[0]), SharedMemory(shm_names[1])
@@ -230,6 +234,7 @@ class ProcessVectorEnv(VectorEnv):
             "termination_cause": causes,
             "torque": t[:, c["torque"]],
             "joint_target": t[:, c["joint_target"]],
+            "base_twist": t[:, c["base_twist"]],
             "contacts": t[:, c["contacts"]].astype(bool),
         }
         done = t[:, c["_final_obs"].start].astype(bool)

@@ -89,4 +89,5 @@ def _layout_table(env: EnvConfig) -> Table:
 def _actuator(act: dict) -> str:
     if act["type"] == "net":
         return f"network {act['path']}"
-    return f"{'ideal PD' if act['type'] == 'pd' else 'series-elastic drive'} kp={act['kp']} kd={act['kd']}"
+    kind = "ideal PD" if act["type"] == "pd" else "series-elastic drive"
+    return f"{kind} kp={act['kp']} kd={act['kd']}"

@@ -1,0 +1,47 @@
+# Guided Constrained Policy Optimization (Alg. 1). cppo and ppo extend this file.
+name: gcpo
+lr: 3.0e-4                          # Adam, PPO updates
+ppo:                                # gcpo_cli/rl/ppo.py, fields of PPOParams
+  clip: 0.2
+  epochs: 5
+  minibatches: 4
+  value_coef: 0.5                   # c1
+  entropy_coef: 0.0                 # c2
+  max_grad_norm: 1.0
+  target_kl: 0.02
+  gamma: 0.99
+  lam: 0.95
+schedule:                           # Alg. 1's inputs (gcpo_cli/rl/algorithm.py)
+  outer_iterations: 40              # H_a
+  c_max: 128000                     # environment steps per outer iteration, times (1 - alpha)
+  s_max: 400000                     # it_max of a guided update at alpha = 1 (pairs x rounds)
+  lambda_d: -0.15                   # alpha = exp(lambda_d t)
+  hard_iterations: 10               # H_h
+  c_max_hard: 25600                 # c^h_max
+guided:                             # gcpo_cli/rl/guided.py, fields of GuidedParams
+  n_batch: 10
+  lr: 1.0e-3
+  entropy_decrease: 0.05            # log-std lowered after each guided update
+  min_log_std: -2.5
+constraints:
+  indicator: true                   # costs enter as violation indicators 1[C_i > 0] (README)
+  zeta:                             # aCPPO penalty coefficients, per kappa term
+    joint_speed: 1.0
+    joint_acceleration: 1.0
+    foot_region: 1.0
+    zmp: 1.0
+    foot_contacts: 1.0
+  limits:                           # hCPPO: allowed mean cost per step d_i (a violation rate)
+    joint_speed: 0.001
+    joint_acceleration: 0.05
+    foot_region: 0.01
+    zmp: 0.05
+    foot_contacts: 0.01
+  hard: [joint_speed, joint_acceleration, foot_region, foot_contacts]   # ZMP left out, as the paper
+  eta:
+    terminal_reward: -1.0           # added to the last kept step before a no-go termination
+    max_discard: 100                # at most this many violating steps dropped before it
+  backtrack: {shrink: 0.5, steps: 10}
+curriculum:                         # x <- x ** exponent per policy iteration
+  noise: {start: 0.1, exponent: 0.995}     # s_c
+  reward: {start: 0.3, exponent: 0.997}    # k_c (Hwangbo et al.)

@@ -1,0 +1,5 @@
+# Plain PPO in both phases: no guidance, no constraint in the update (costs still logged).
+defaults:
+  - gcpo
+  - _self_
+name: ppo

@@ -1,0 +1,25 @@
+# gcpo train: PPO, aCPPO/hCPPO (algo=cppo) or Guided Constrained Policy Optimization (algo=gcpo),
+# Alg. 1 of the paper. Trains on the actuator network with the paper's randomisation.
+defaults:
+  - base
+  - algo: gcpo
+  - _self_
+  - experiment: null
+  - debug: null
+  - override actuator: net          # fit it first: gcpo fit-actuator
+  - override randomization: paper
+
+stage: train
+resume: null                        # a train run directory: continue from its checkpoints/last.pt
+train:
+  num_envs: 64
+  workers: 2                        # processes stepping the environments (use every core)
+  n_steps: 200                      # l_episode: steps per environment per policy iteration
+  torch_threads: 1                  # threads for the policy and its updates
+  reference: data/reference/trot.parquet   # D for the guided updates (gcpo only): gcpo gen-reference
+  checkpoint_every: 10              # policy iterations between checkpoints/last.pt
+  export: false                     # also write TorchScript + ONNX of the final policy
+policy:                             # Hwangbo et al. (2019): tanh MLPs 256-128
+  actor_hidden: [256, 128]
+  critic_hidden: [256, 128]
+  init_std: 0.1                     # rad; independent noise on 400 Hz joint targets excites hard

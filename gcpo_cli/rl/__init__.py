@@ -1,0 +1,1 @@
+"""Guided constrained policy optimisation: policy, storage, PPO/aCPPO/hCPPO, guided updates."""

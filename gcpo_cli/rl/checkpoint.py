@@ -1,0 +1,101 @@
+"""Checkpoints (atomic, ``torch.load(weights_only=True)``) and policy export for deployment.
+
+A checkpoint holds the trainer's state (networks, optimisers, normaliser, curriculum, counters,
+RNG states), the policy's architecture and the resolved config of the run. Export writes the
+deterministic policy, normaliser included, as TorchScript and ONNX: obs (B, 109) -> joint
+targets (B, 12).
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from gcpo_cli.env.config import KAPPA_NAMES
+from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
+from gcpo_cli.errors import GcpoError
+from gcpo_cli.rl.policy import ActorCritic
+from gcpo_cli.runs import atomic_write
+
+FORMAT = "gcpo-checkpoint/1"
+
+
+def build_policy(arch: dict, action_offset: np.ndarray) -> ActorCritic:
+    return ActorCritic(
+        OBS_DIM,
+        ACTION_DIM,
+        len(KAPPA_NAMES),
+        torch.as_tensor(action_offset, dtype=torch.float32),
+        list(arch["actor_hidden"]),
+        list(arch["critic_hidden"]),
+        float(arch["init_std"]),
+    )
+
+
+def save_checkpoint(path: Path, state: dict, arch: dict, config: dict, info: dict) -> None:
+    payload = {"format": FORMAT, "trainer": state, "arch": arch, "config": config, "info": info}
+    atomic_write(path, lambda p: torch.save(payload, p))
+
+
+def load_checkpoint(path: str | Path) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise GcpoError(f"checkpoint: no checkpoint at '{path}' (a run's checkpoints/last.pt)")
+    try:
+        payload = torch.load(path, weights_only=True, map_location="cpu")
+    except Exception as exc:  # a truncated or foreign file
+        raise GcpoError(
+            f"checkpoint: '{path}' is not a readable torch checkpoint ({exc})"
+        ) from None
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise GcpoError(f"checkpoint: '{path}' is not a gcpo training checkpoint ({FORMAT})")
+    return payload
+
+
+def policy_from_checkpoint(payload: dict) -> ActorCritic:
+    state = payload["trainer"]["policy"]
+    policy = build_policy(payload["arch"], state["action_offset"].numpy())
+    policy.load_state_dict(state)
+    return policy.eval()
+
+
+class _Deployed(torch.nn.Module):
+    """Just the deterministic action: normaliser, actor, nominal offset."""
+
+    def __init__(self, policy: ActorCritic) -> None:
+        super().__init__()
+        self.norm, self.actor = policy.norm, policy.actor
+        self.register_buffer("action_offset", policy.action_offset.clone())
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.action_offset + self.actor(self.norm(obs))
+
+
+def export(checkpoint: str | Path, out_dir: str | Path) -> tuple[Path, Path]:
+    """policy.torchscript.pt and policy.onnx in ``out_dir``; both written atomically."""
+    policy = policy_from_checkpoint(load_checkpoint(checkpoint))
+    module = _Deployed(policy).eval()
+    out_dir = Path(out_dir)
+    example = torch.zeros(1, OBS_DIM)
+    with warnings.catch_warnings():  # both exporters warn about their own deprecation paths
+        warnings.simplefilter("ignore")
+        scripted = torch.jit.trace(module, example)
+        ts = out_dir / "policy.torchscript.pt"
+        atomic_write(ts, lambda p: scripted.save(str(p)))
+        onnx = out_dir / "policy.onnx"
+        atomic_write(
+            onnx,
+            lambda p: torch.onnx.export(
+                module,
+                (example,),
+                str(p),
+                input_names=["obs"],
+                output_names=["joint_targets"],
+                dynamic_axes={"obs": {0: "batch"}, "joint_targets": {0: "batch"}},
+                dynamo=False,
+            ),
+        )
+    return ts, onnx

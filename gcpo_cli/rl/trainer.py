@@ -1,0 +1,199 @@
+"""Everything one training run holds, and the two things Alg. 1 does with it.
+
+``policy_optimization(kind)`` is one iteration of PolicyOptimization: a rollout of
+``n_steps`` (the paper's l_episode) in every environment, the eta discard, GAE, and an update
+with PPO, aCPPO or hCPPO. Each rollout starts from freshly reset environments seeded by the run
+seed and the iteration number, so a run resumed from a checkpoint continues exactly as the
+uninterrupted run would. ``guided(it_max)`` is one GuidedPolicyUpdate. ``state_dict`` holds what
+a checkpoint needs: networks, optimisers, normaliser, curriculum, counters, RNG states.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES
+from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
+from gcpo_cli.rl.guided import GuidedParams, ReferencePool, guided_update
+from gcpo_cli.rl.policy import ActorCritic
+from gcpo_cli.rl.ppo import PPOParams, backtrack, constraint_surrogate, update
+from gcpo_cli.rl.storage import Rollout, make_batch
+
+
+@dataclass(frozen=True)
+class ConstraintParams:
+    zeta: np.ndarray  # (n_costs,) aCPPO penalty coefficients
+    limits: np.ndarray  # (n_costs,) hCPPO per-step limits d_i
+    hard: np.ndarray  # (n_costs,) bool: which costs hCPPO constrains (the paper leaves out ZMP)
+    indicator: bool  # costs as violation indicators 1[C_i > 0] instead of the raw C_i
+    eta_terminal_reward: float
+    eta_max_discard: int
+    backtrack_shrink: float = 0.5
+    backtrack_steps: int = 10
+
+
+@dataclass(frozen=True)
+class Curriculum:
+    """x_{j+1} = x_j ** exponent per policy iteration (Hwangbo et al.'s k_c schedule), for the
+    noise scale s_c and the penalty-coefficient scale k_c."""
+
+    noise_start: float
+    noise_exponent: float
+    reward_start: float
+    reward_exponent: float
+
+
+class Trainer:
+    def __init__(
+        self,
+        env,
+        policy: ActorCritic,
+        n_steps: int,
+        ppo: PPOParams,
+        lr: float,
+        constraints: ConstraintParams,
+        curriculum: Curriculum,
+        guided: GuidedParams,
+        pool: ReferencePool | None,
+        seed: int,
+    ) -> None:
+        self.env, self.policy, self.n_steps = env, policy, n_steps
+        self.ppo, self.c, self.curriculum, self.guided_params = ppo, constraints, curriculum, guided
+        self.pool = pool
+        self.seed = seed
+        self.optimizer = torch.optim.Adam(policy.parameters(), lr=lr)
+        self.guided_optimizer = torch.optim.Adam(policy.actor.parameters(), lr=guided.lr)
+        self.generator = torch.Generator().manual_seed(seed)
+        self.noise_scale, self.reward_scale = curriculum.noise_start, curriculum.reward_start
+        self.iteration = 0  # policy iterations done
+        self.env_steps = 0
+        self.plan_index = 0  # position in the unrolled Alg. 1 (see algorithm.plan)
+        n = env.num_envs
+        self.rollout = Rollout(n_steps, n, OBS_DIM, ACTION_DIM, len(KAPPA_NAMES))
+
+    # -- PolicyOptimization -------------------------------------------------------------------
+    def collect(self) -> dict[str, float]:
+        """One rollout of n_steps in every environment; returns its episode statistics."""
+        env, r, n = self.env, self.rollout, self.env.num_envs
+        env.set_curriculum(self.noise_scale, self.reward_scale)
+        obs, _ = env.reset(seed=self.seed * 100_003 + self.iteration)
+        sums = {"reward_terms": {}, "eta": np.zeros(len(ETA_NAMES))}
+        twist_err = np.zeros(3)
+        ended_lengths, length = [], np.zeros(n)
+        for t in range(self.n_steps):
+            with torch.no_grad():
+                mean = self.policy.mean(torch.as_tensor(obs))
+                action = (
+                    mean
+                    + self.policy.log_std.exp() * torch.randn(mean.shape, generator=self.generator)
+                ).numpy()
+            next_obs, reward, terminated, truncated, info = env.step(action)
+            costs = info["costs"] > 0 if self.c.indicator else info["costs"]
+            done = terminated | truncated
+            final = np.where(done[:, None], info["final_obs"], next_obs) if done.any() else next_obs
+            r.add(t, obs, action, reward, costs, terminated, truncated, final)
+            for k, v in info["reward_terms"].items():
+                sums["reward_terms"][k] = sums["reward_terms"].get(k, 0.0) + float(np.mean(v))
+            sums["eta"] += info["eta"][terminated].sum(axis=0)
+            twist_err += np.mean((info["base_twist"] - obs[:, -3:]) ** 2, axis=0)
+            length += 1
+            ended_lengths += length[done].tolist()
+            length[done] = 0
+            obs = next_obs
+        self.env_steps += self.n_steps * n
+        stats = {f"reward_{k}": v / self.n_steps for k, v in sums["reward_terms"].items()}
+        stats.update({f"eta_{k}": float(c) for k, c in zip(ETA_NAMES, sums["eta"], strict=True)})
+        stats["reward_mean"] = float(r.rewards.mean())
+        stats["terminations"] = float(r.terminated.sum())
+        stats["episode_length"] = float(np.mean(ended_lengths + length.tolist()))
+        for k, name in enumerate(("forward", "lateral", "yaw")):
+            stats[f"tracking_rms_{name}"] = float(np.sqrt(twist_err[k] / self.n_steps))
+        violations = (r.costs > 0).mean(axis=(0, 1))
+        for k, name in enumerate(KAPPA_NAMES):
+            stats[f"violation_rate_{name}"] = float(violations[k])
+        return stats
+
+    def policy_optimization(self, kind: str) -> dict[str, float]:
+        """Collect, then update with ``kind`` in {"ppo", "acppo", "hcppo"}."""
+        stats = self.collect()
+        self.policy.norm.update(torch.as_tensor(self.rollout.obs.reshape(-1, OBS_DIM)))
+        batch = make_batch(
+            self.rollout,
+            self.policy,
+            self.ppo.gamma,
+            self.ppo.lam,
+            self.c.eta_max_discard,
+            self.c.eta_terminal_reward,
+        )
+        zeta = torch.as_tensor(self.c.zeta if kind == "acppo" else np.zeros_like(self.c.zeta))
+        actor = [*self.policy.actor.parameters(), self.policy.log_std]
+        old = [p.detach().clone() for p in actor]
+        terms = update(self.policy, self.optimizer, batch, self.ppo, zeta.float(), self.generator)
+        if kind == "hcppo":
+            which = torch.as_tensor(self.c.hard)
+            start = batch.mean_costs[which].numpy().astype(float)
+            terms["hcppo_step"] = backtrack(
+                old,
+                [p.detach().clone() for p in actor],
+                actor,
+                lambda: constraint_surrogate(self.policy, batch, which),
+                self.c.limits[self.c.hard],
+                start,
+                self.c.backtrack_shrink,
+                self.c.backtrack_steps,
+            )
+        for k, name in enumerate(KAPPA_NAMES):
+            stats[f"cost_{name}"] = float(batch.mean_costs[k])
+            stats[f"limit_{name}"] = float(self.c.limits[k]) if self.c.hard[k] else float("nan")
+            stats[f"zeta_{name}"] = float(zeta[k])
+        stats.update(terms)
+        stats.update(kept_fraction=batch.kept, discarded_steps=float(batch.discarded))
+        stats["log_std_mean"] = float(self.policy.log_std.detach().mean())
+        stats.update(noise_scale=self.noise_scale, reward_scale=self.reward_scale)
+        self.iteration += 1
+        c = self.curriculum
+        self.noise_scale = self.noise_scale**c.noise_exponent
+        self.reward_scale = self.reward_scale**c.reward_exponent
+        return stats
+
+    # -- GuidedPolicyUpdate -------------------------------------------------------------------
+    def guided(self, it_max: int) -> dict[str, float]:
+        if self.pool is None:
+            raise RuntimeError("guided update without a reference dataset")
+        return guided_update(
+            self.policy, self.guided_optimizer, self.pool, it_max, self.guided_params
+        )
+
+    # -- checkpoints --------------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        return {
+            "policy": self.policy.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+            "guided_optimizer": self.guided_optimizer.state_dict(),
+            "generator": self.generator.get_state(),
+            "torch_rng": torch.get_rng_state(),
+            "curriculum": {"noise_scale": self.noise_scale, "reward_scale": self.reward_scale},
+            "counters": {
+                "iteration": self.iteration,
+                "env_steps": self.env_steps,
+                "plan_index": self.plan_index,
+            },
+            "reference_left": None if self.pool is None else self.pool.state(),
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        self.policy.load_state_dict(state["policy"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.guided_optimizer.load_state_dict(state["guided_optimizer"])
+        self.generator.set_state(state["generator"])
+        torch.set_rng_state(state["torch_rng"])
+        self.noise_scale = float(state["curriculum"]["noise_scale"])
+        self.reward_scale = float(state["curriculum"]["reward_scale"])
+        counters = state["counters"]
+        self.iteration, self.env_steps = int(counters["iteration"]), int(counters["env_steps"])
+        self.plan_index = int(counters["plan_index"])
+        if self.pool is not None and state["reference_left"] is not None:
+            self.pool.restore(state["reference_left"])

@@ -1,0 +1,119 @@
+"""The pipeline as a user runs it: fit-actuator -> gen-reference -> train -> export, resume."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+from test_cli import gcpo, run_dirs
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    """A directory with a smoke actuator network and a smoke reference dataset (defaults' names)."""
+    cwd = tmp_path_factory.mktemp("pipeline")
+    for stage in ("fit-actuator", "gen-reference"):
+        res = gcpo(stage, "debug=smoke", cwd=cwd)
+        assert res.returncode == 0, res.stderr
+    return cwd
+
+
+def test_fit_actuator_leaves_a_network_the_environment_runs_on(workdir):
+    (out,) = run_dirs(workdir, "fit-actuator")
+    summary = json.loads((out / "summary.json").read_text())
+    rmse = summary["rmse_nm"]
+    assert rmse["network"]["val"] < rmse["ideal_pd"]["val"]
+    assert summary["samples"]["val"] > 0 and summary["samples"]["train"] > 0
+    assert (out / "torque_fit.png").read_bytes()[:4] == b"\x89PNG"
+    data = workdir / "data" / "actuator"
+    log = pd.read_parquet(data / "anydrive.parquet")
+    assert list(log.columns[:3]) == ["segment", "time_s", "joint"] and len(log) % 12 == 0
+    assert (data / "anydrive.torchscript.pt").exists() and (data / "anydrive.json").exists()
+    # the collected data is itself a valid log: refit from it
+    args = (
+        "debug=smoke",
+        "fit_actuator.name=again",
+        "fit_actuator.logs=data/actuator/anydrive.parquet",
+    )
+    res = gcpo("fit-actuator", *args, cwd=workdir)
+    assert res.returncode == 0, res.stderr
+    res = gcpo("rollout", "debug=smoke", "actuator=net", cwd=workdir)
+    assert res.returncode == 0, res.stderr
+
+
+def metrics(run) -> pd.DataFrame:
+    return pd.read_csv(run / "metrics.csv").drop(columns=["wall_s", "steps_per_s"])
+
+
+def test_train_smoke_runs_all_phases_and_exports(workdir):
+    res = gcpo("train", "debug=smoke", "train.export=true", "seed=5", cwd=workdir)
+    assert res.returncode == 0, res.stderr
+    run = [
+        r
+        for r in run_dirs(workdir, "train")
+        if "seed: 5" in (r / "resolved_config.yaml").read_text()
+    ][0]
+    m = pd.read_csv(run / "metrics.csv")
+    assert list(dict.fromkeys(m["kind"])) == ["guided", "acppo", "hcppo"]
+    assert m["env_steps"].iloc[-1] == json.loads((run / "summary.json").read_text())["env_steps"]
+    assert {"violation_rate_joint_speed", "eta_fall", "tracking_rms_forward", "approx_kl"} <= set(
+        m.columns
+    )
+    assert (run / "checkpoints" / "last.pt").exists() and (run / "checkpoints" / "best.pt").exists()
+    assert (run / "policy.onnx").exists() and (run / "policy.torchscript.pt").exists()
+    res = gcpo(
+        "export",
+        str(run / "checkpoints" / "best.pt"),
+        "--out",
+        str(workdir / "exported"),
+        cwd=workdir,
+    )
+    assert res.returncode == 0, res.stderr
+    assert (workdir / "exported" / "policy.onnx").exists()
+
+
+def test_ctrl_c_saves_and_resume_continues_exactly(workdir):
+    res = gcpo("train", "debug=smoke", "seed=7", cwd=workdir)
+    assert res.returncode == 0, res.stderr
+    (full,) = [
+        r
+        for r in run_dirs(workdir, "train")
+        if "seed: 7" in (r / "resolved_config.yaml").read_text()
+    ]
+    before = set(p.parent for p in (workdir / "outputs" / "train").glob("*/*/.hydra"))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gcpo_cli", "train", "debug=smoke", "seed=7"],
+        cwd=workdir,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    for line in proc.stdout:
+        if line.startswith("[5/"):  # a guided update and aCPPO iterations are done
+            proc.send_signal(signal.SIGINT)
+            break
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    (cut,) = set(p.parent for p in (workdir / "outputs" / "train").glob("*/*/.hydra")) - before
+    assert "resume=" in err and (cut / "checkpoints" / "last.pt").exists()
+    assert len(pd.read_csv(cut / "metrics.csv")) < len(pd.read_csv(full / "metrics.csv"))
+    res = gcpo("train", f"resume={cut}", cwd=workdir)
+    assert res.returncode == 0, res.stderr
+    (resumed,) = (
+        set(p.parent for p in (workdir / "outputs" / "train").glob("*/*/.hydra")) - before - {cut}
+    )
+    pd.testing.assert_frame_equal(metrics(resumed), metrics(full))
+
+
+def test_train_refuses_missing_inputs(tmp_path):
+    res = gcpo("train", "debug=smoke", cwd=tmp_path)
+    assert res.returncode == 2 and "gcpo fit-actuator" in res.stderr
+    res = gcpo("train", "debug=smoke", "actuator=pd", cwd=tmp_path)
+    assert res.returncode == 2 and "gcpo gen-reference" in res.stderr
+    res = gcpo("train", "resume=nowhere", cwd=tmp_path)
+    assert res.returncode == 2 and "resume" in res.stderr
+    assert not (tmp_path / "outputs").exists()

@@ -1,0 +1,272 @@
+"""The learning algorithm against hand computations, toy problems and exact replays."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from conftest import make_batch
+
+from gcpo_cli.env.layout import OBS_DIM
+from gcpo_cli.rl.algorithm import AlgParams, plan
+from gcpo_cli.rl.checkpoint import build_policy, export, policy_from_checkpoint, save_checkpoint
+from gcpo_cli.rl.eta import discard_after_violation
+from gcpo_cli.rl.gae import gae
+from gcpo_cli.rl.guided import GuidedParams, ReferencePool, guided_update
+from gcpo_cli.rl.ppo import PPOParams, backtrack, cost_surrogate, loss_terms, surrogate
+from gcpo_cli.rl.storage import Batch, Rollout
+from gcpo_cli.rl.storage import make_batch as make_ppo_batch
+from gcpo_cli.rl.trainer import ConstraintParams, Curriculum, Trainer
+
+ARCH = {"actor_hidden": [32, 16], "critic_hidden": [32, 16], "init_std": 0.1}
+
+
+def policy(seed: int = 0):
+    torch.manual_seed(seed)
+    return build_policy(ARCH, np.linspace(-0.5, 0.5, 12))
+
+
+def test_gae_by_hand_with_truncation_and_termination():
+    # step 1 is a time-limit truncation (bootstrap from V(final obs) = 9), step 2 a termination
+    rewards = np.array([[1.0], [2.0], [3.0]])
+    values = np.array([[0.5], [0.4], [0.3]])
+    next_values = np.array([[0.4], [9.0], [0.7]])
+    terminated = np.array([[False], [False], [True]])
+    truncated = np.array([[False], [True], [False]])
+    adv, ret = gae(rewards, values, next_values, terminated, truncated, gamma=0.9, lam=0.8)
+    expected = [0.86 + 0.9 * 0.8 * 9.7, 2 + 0.9 * 9.0 - 0.4, 3 - 0.3]
+    np.testing.assert_allclose(adv[:, 0], expected)
+    np.testing.assert_allclose(ret, adv + values)
+    # the same flags serve a trailing cost dimension, each cost on its own
+    costs = np.stack([rewards, 2 * rewards], axis=2)
+    cadv, _ = gae(costs, np.zeros((3, 1, 2)), np.zeros((3, 1, 2)), terminated, truncated, 0.9, 0.8)
+    np.testing.assert_allclose(cadv[:, 0, 0], [1 + 0.72 * 2, 2, 3])
+    np.testing.assert_allclose(cadv[:, 0, 1], 2 * cadv[:, 0, 0])
+
+
+def test_clipped_surrogates_by_hand():
+    ratio = torch.tensor([0.5, 1.0, 1.5])
+    adv = torch.tensor([1.0, -1.0, 2.0])
+    assert float(surrogate(ratio, adv, 0.2)) == pytest.approx((0.5 - 1.0 + 2.4) / 3)
+    # costs take the pessimistic side: the larger estimate of the cost change
+    change = cost_surrogate(ratio, adv[:, None], 0.2)
+    assert float(change[0]) == pytest.approx((0.8 - 1.0 + 3.0) / 3)
+
+
+def test_acppo_loss_matches_a_hand_computation():
+    pi = policy()
+    g = torch.Generator().manual_seed(1)
+    obs = torch.randn(6, OBS_DIM, generator=g)
+    actions = pi.mean(obs).detach() + 0.1 * torch.randn(6, 12, generator=g)
+    batch = Batch(
+        obs=obs,
+        actions=actions,
+        logp=torch.randn(6, generator=g) * 0.1 + 20.0,
+        advantages=torch.randn(6, generator=g),
+        returns=torch.randn(6, 6, generator=g),
+        cost_advantages=torch.randn(6, 5, generator=g),
+        mean_costs=torch.rand(5, generator=g),
+        kept=1.0,
+        discarded=0,
+    )
+    p = PPOParams(clip=0.2, value_coef=0.5, entropy_coef=0.01)
+    zeta = torch.tensor([1.0, 0.5, 0.0, 2.0, 1.0])
+    terms = loss_terms(pi, batch, torch.arange(6), p, zeta)
+    with torch.no_grad():
+        mu, log_std = pi.mean(obs), pi.log_std
+        std = log_std.exp()
+        logp = (-0.5 * ((actions - mu) / std) ** 2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
+        r = torch.exp(logp - batch.logp)
+        rc = r.clamp(0.8, 1.2)
+        l_clip = torch.min(r * batch.advantages, rc * batch.advantages).mean()
+        a_c = batch.cost_advantages
+        j_c = batch.mean_costs + torch.max(r[:, None] * a_c, rc[:, None] * a_c).mean(0)
+        l_cclip = l_clip - (zeta * j_c).sum()
+        l_vf = ((pi.values(obs) - batch.returns) ** 2).mean()
+        entropy = (0.5 + 0.5 * math.log(2 * math.pi) + log_std).sum()
+        expected = -(l_cclip - 0.5 * l_vf + 0.01 * entropy)
+    assert float(terms["loss"].detach()) == pytest.approx(float(expected), rel=1e-5)
+    assert float(terms["penalty"].detach()) == pytest.approx(float((zeta * j_c).sum()), rel=1e-5)
+
+
+def test_backtracking_rejects_a_step_that_breaks_the_constraint():
+    # maximise theta subject to theta^2 <= 1, from theta_k = 0.5; the update jumps to 2.0
+    theta = torch.nn.Parameter(torch.tensor([2.0]))
+    step = backtrack(
+        [torch.tensor([0.5])],
+        [torch.tensor([2.0])],
+        [theta],
+        lambda: theta.detach().numpy() ** 2,
+        limits=np.array([1.0]),
+        start=np.array([0.25]),
+        shrink=0.5,
+        max_steps=10,
+    )
+    assert step == 0.25 and float(theta) == pytest.approx(0.875)  # 0.875^2 <= 1 < 1.25^2
+    # pi_k already breaks the limit and every step makes it worse: revert to theta_k
+    theta = torch.nn.Parameter(torch.tensor([3.0]))
+    step = backtrack(
+        [torch.tensor([2.0])],
+        [torch.tensor([3.0])],
+        [theta],
+        lambda: theta.detach().numpy() ** 2,
+        limits=np.array([1.0]),
+        start=np.array([4.0]),
+        shrink=0.5,
+        max_steps=5,
+    )
+    assert step == 0.0 and float(theta) == 2.0
+
+
+def test_guided_update_reduces_the_error_and_consumes_the_pairs(rng):
+    pi = policy()
+    obs = rng.normal(0, 1, (500, OBS_DIM)).astype(np.float32)
+    target = np.tanh(obs[:, :12]) * 0.3 + 0.1
+    pool = ReferencePool(obs, target, rng)
+    opt = torch.optim.Adam(pi.actor.parameters(), lr=1e-2)
+    p = GuidedParams(n_batch=10, lr=1e-2, entropy_decrease=0.2, min_log_std=-5)
+    log_std = pi.log_std.detach().clone()
+    out = guided_update(pi, opt, pool, it_max=2000, p=p)
+    assert out["guided_pairs"] == 200 and len(pool) == 300
+    assert out["guided_mse_after"] < 0.5 * out["guided_mse_before"]
+    torch.testing.assert_close(pi.log_std.detach(), log_std - 0.2)
+    used = set(map(tuple, obs[:, :3].round(5).tolist())) - {
+        tuple(r) for r in pool.obs[pool.remaining, :3].round(5).tolist()
+    }
+    assert len(used) == 200  # the used pairs are gone from D
+
+
+def test_eta_discard_on_crafted_episodes():
+    steps = 10
+    terminated = np.zeros((steps, 4), dtype=bool)
+    truncated = np.zeros((steps, 4), dtype=bool)
+    violating = np.zeros((steps, 4), dtype=bool)
+    violating[5:8, 0], terminated[7, 0] = True, True  # kappa from step 5, eta at 7
+    terminated[3, 1] = True  # eta without a kappa violation at its step
+    truncated[2, 2], violating[3:7, 2], terminated[6, 2] = True, True, True  # violating from reset
+    violating[:, 3], terminated[9, 3] = True, True  # longer than max_discard
+    keep, terminal = discard_after_violation(terminated, violating, truncated, max_discard=4)
+    assert keep[:, 0].tolist() == [True] * 5 + [False] * 3 + [True] * 2
+    assert np.flatnonzero(terminal[:, 0]).tolist() == [4]
+    assert keep[:, 1].all() and np.flatnonzero(terminal[:, 1]).tolist() == [3]
+    assert (~keep[3:7, 2]).all() and keep[:3, 2].all() and not terminal[:, 2].any()
+    assert keep[:6, 3].all() and (~keep[6:, 3]).all() and np.flatnonzero(terminal[:, 3]) == [5]
+
+
+def test_batch_drops_discarded_steps_and_penalises_the_last_kept_one():
+    r = Rollout(6, 1, OBS_DIM, 12, 5)
+    r.obs[:] = np.random.default_rng(0).normal(0, 1, r.obs.shape)
+    r.rewards[:] = 1.0
+    r.costs[3:, 0, 1] = 1.0  # joint acceleration violated from step 3 ...
+    r.terminated[5, 0] = True  # ... until the no-go termination at step 5
+    batch = make_ppo_batch(r, policy(), gamma=0.5, lam=1.0, max_discard=100, terminal_reward=-8)
+    assert len(batch.obs) == 3 and batch.discarded == 3
+    values = policy().values(torch.as_tensor(r.obs[:3, 0])).detach().numpy()[:, 0]
+    # returns with the penalty on step 2, which is now terminal: 1 + 0.5 (1 + 0.5 (1 - 8))
+    np.testing.assert_allclose(
+        batch.returns[:, 0].numpy(), [1 + 0.5 * (1 + 0.5 * -7), 1 + 0.5 * -7, -7], rtol=1e-5
+    )
+    assert values.shape == (3,)
+
+
+def small_trainer(seed: int = 0, algo: str = "gcpo") -> Trainer:
+    env = make_batch(2, ("randomization=paper",))
+    reference = np.random.default_rng(seed).normal(0, 1, (400, OBS_DIM)).astype(np.float32)
+    pool = ReferencePool(reference, reference[:, 10:22] * 0.1, np.random.default_rng(seed))
+    constraints = ConstraintParams(
+        zeta=np.ones(5),
+        limits=np.full(5, 0.05),
+        hard=np.array([True, True, True, False, True]),
+        indicator=True,
+        eta_terminal_reward=-1.0,
+        eta_max_discard=50,
+    )
+    torch.manual_seed(seed)
+    return Trainer(
+        env,
+        build_policy(ARCH, env.cfg.robot.nominal_q),
+        16,
+        PPOParams(epochs=2, minibatches=2),
+        3e-4,
+        constraints,
+        Curriculum(0.1, 0.9, 0.3, 0.9),
+        GuidedParams(n_batch=4),
+        pool,
+        seed,
+    )
+
+
+def run_plan(trainer: Trainer, steps, until: int) -> list[dict]:
+    rows = []
+    while trainer.plan_index < until:
+        s = steps[trainer.plan_index]
+        rows.append(
+            trainer.guided(s.it_max) if s.kind == "guided" else trainer.policy_optimization(s.kind)
+        )
+        trainer.plan_index += 1
+    return rows
+
+
+SCHEDULE = AlgParams(
+    "gcpo", outer_iterations=3, c_max=64, s_max=400, lambda_d=-1.0, hard_iterations=1, c_max_hard=32
+)
+
+
+def test_plan_is_alg1_unrolled():
+    kinds = [s.kind for s in plan(SCHEDULE, batch_steps=32)]
+    assert kinds == ["guided", "guided", "guided", "acppo", "acppo", "hcppo"]
+    assert [s.kind for s in plan(AlgParams("cppo", *list(vars(SCHEDULE).values())[1:]), 32)] == [
+        "acppo",
+        "acppo",
+        "acppo",
+        "acppo",
+        "acppo",
+        "acppo",
+        "hcppo",
+    ]
+    assert {s.kind for s in plan(AlgParams("ppo", *list(vars(SCHEDULE).values())[1:]), 32)} == {
+        "ppo"
+    }
+
+
+def test_same_seed_same_iterations_and_resume_continues_exactly(tmp_path):
+    steps = plan(SCHEDULE, batch_steps=32)
+    a = small_trainer()
+    rows_a = run_plan(a, steps, len(steps))
+    b = small_trainer()
+    rows_b = run_plan(b, steps, 4)
+    save_checkpoint(tmp_path / "mid.pt", b.state_dict(), ARCH, {}, {})
+    payload = torch.load(tmp_path / "mid.pt", weights_only=True)
+    c = small_trainer(seed=0)
+    c.load_state_dict(payload["trainer"])
+    assert c.iteration == b.iteration and c.noise_scale == b.noise_scale
+    rows_c = run_plan(c, steps, len(steps))
+    for x, y in zip(rows_a, rows_b + rows_c, strict=True):
+        assert x.keys() == y.keys()
+        for k in x:
+            assert x[k] == y[k] or (np.isnan(x[k]) and np.isnan(y[k])), k
+    for pa, pc in zip(a.policy.parameters(), c.policy.parameters(), strict=True):
+        torch.testing.assert_close(pa, pc, rtol=0, atol=0)
+    assert a.env_steps == c.env_steps and a.reward_scale == c.reward_scale
+    assert {r.get("hcppo_step") is not None for r in rows_a} == {True, False}
+
+
+def test_checkpoint_round_trip_and_exports_give_the_same_actions(tmp_path):
+    import onnxruntime
+
+    t = small_trainer()
+    run_plan(t, plan(SCHEDULE, 32), 4)
+    save_checkpoint(tmp_path / "last.pt", t.state_dict(), ARCH, {"seed": 0}, {})
+    again = policy_from_checkpoint(torch.load(tmp_path / "last.pt", weights_only=True))
+    obs = torch.as_tensor(np.random.default_rng(3).normal(0, 1, (7, OBS_DIM)), dtype=torch.float32)
+    with torch.no_grad():
+        expected = t.policy.mean(obs)
+        torch.testing.assert_close(again.mean(obs), expected, rtol=0, atol=0)
+    ts_path, onnx_path = export(tmp_path / "last.pt", tmp_path)
+    with torch.no_grad():
+        torch.testing.assert_close(torch.jit.load(str(ts_path))(obs), expected)
+    session = onnxruntime.InferenceSession(str(onnx_path))
+    (onnx_out,) = session.run(None, {"obs": obs.numpy()})
+    np.testing.assert_allclose(onnx_out, expected.numpy(), rtol=1e-5, atol=1e-6)
