@@ -26,7 +26,8 @@ def lint(session: nox.Session) -> None:
 
 @nox.session(python=PYTHON)
 def demo(session: nox.Session) -> None:
-    """The pipeline so far: env layout, a standing rollout, a short reference generation."""
+    """The pipeline so far, shrunk: env layout, a standing rollout, reference generation, an
+    actuator network, a short GCPO run (all three phases) and its exported policy."""
     session.install("-e", ".")
     session.run("gcpo", "env-info")
     session.run(
@@ -39,6 +40,16 @@ def demo(session: nox.Session) -> None:
         "randomization.noise_scale=0.2",
     )
     session.run("gcpo", "gen-reference", "debug=smoke", "gen_reference.name=demo")
+    session.run("gcpo", "fit-actuator", "debug=smoke", "fit_actuator.name=demo")
+    session.run(
+        "gcpo",
+        "train",
+        "debug=smoke",
+        "algo=gcpo",
+        "train.reference=data/reference/demo.parquet",
+        "actuator.path=data/actuator/demo.pt",
+        "train.export=true",
+    )
 
 
 @nox.session(python=PYTHON)
@@ -47,3 +58,10 @@ def bench(session: nox.Session) -> None:
     session.install("-e", ".")
     for script in sorted(Path("benchmarks").glob("*.py")):
         session.run("python", str(script), *session.posargs)
+
+
+@nox.session(python=PYTHON)
+def learning(session: nox.Session) -> None:
+    """The slow learning benchmark (gcpo vs cppo vs ppo), not part of CI or bench."""
+    session.install("-e", ".")
+    session.run("python", "benchmarks/slow/learning.py", *session.posargs)

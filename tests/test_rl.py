@@ -104,7 +104,7 @@ def test_backtracking_rejects_a_step_that_breaks_the_constraint():
         shrink=0.5,
         max_steps=10,
     )
-    assert step == 0.25 and float(theta) == pytest.approx(0.875)  # 0.875^2 <= 1 < 1.25^2
+    assert step == 0.25 and float(theta.detach()) == pytest.approx(0.875)  # 0.875^2 <= 1 < 1.25^2
     # pi_k already breaks the limit and every step makes it worse: revert to theta_k
     theta = torch.nn.Parameter(torch.tensor([3.0]))
     step = backtrack(
@@ -117,7 +117,7 @@ def test_backtracking_rejects_a_step_that_breaks_the_constraint():
         shrink=0.5,
         max_steps=5,
     )
-    assert step == 0.0 and float(theta) == 2.0
+    assert step == 0.0 and float(theta.detach()) == 2.0
 
 
 def test_guided_update_reduces_the_error_and_consumes_the_pairs(rng):

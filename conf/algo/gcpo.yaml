@@ -1,6 +1,6 @@
 # Guided Constrained Policy Optimization (Alg. 1). cppo and ppo extend this file.
 name: gcpo
-lr: 3.0e-4                          # Adam, PPO updates
+lr: 3.0e-4                          # Adam, PPO updates (initial rate)
 ppo:                                # gcpo_cli/rl/ppo.py, fields of PPOParams
   clip: 0.2
   epochs: 5
@@ -11,6 +11,7 @@ ppo:                                # gcpo_cli/rl/ppo.py, fields of PPOParams
   target_kl: 0.02
   gamma: 0.99
   lam: 0.95
+  lr_schedule: adaptive             # or fixed; adaptive: /1.5 above 2 x target_kl, x1.5 below half
 schedule:                           # Alg. 1's inputs (gcpo_cli/rl/algorithm.py)
   outer_iterations: 40              # H_a
   c_max: 128000                     # environment steps per outer iteration, times (1 - alpha)

@@ -38,6 +38,21 @@ class PPOParams:
     target_kl: float = 0.02  # epochs stop early once the approximate KL passes 1.5 x this
     gamma: float = 0.99
     lam: float = 0.95
+    lr_schedule: str = "adaptive"  # or "fixed": adaptive follows the KL (rsl_rl's rule)
+
+
+def adapt_lr(optimizer: torch.optim.Optimizer, kl: float, p: PPOParams) -> float:
+    """Divide the rate by 1.5 when the KL of a minibatch step passed 2 x target_kl, multiply it
+    by 1.5 when it stayed under half the target; bounded to [1e-5, 1e-2]."""
+    lr = optimizer.param_groups[0]["lr"]
+    if p.lr_schedule == "adaptive":
+        if kl > 2.0 * p.target_kl:
+            lr = max(1e-5, lr / 1.5)
+        elif kl < 0.5 * p.target_kl:
+            lr = min(1e-2, lr * 1.5)
+        for group in optimizer.param_groups:
+            group["lr"] = lr
+    return lr
 
 
 def surrogate(ratio: torch.Tensor, adv: torch.Tensor, clip: float) -> torch.Tensor:
@@ -101,6 +116,7 @@ def update(
             terms["loss"].backward()
             nn.utils.clip_grad_norm_(policy.parameters(), p.max_grad_norm)
             optimizer.step()
+            adapt_lr(optimizer, float(terms["approx_kl"]), p)
             for k, v in terms.items():
                 sums[k] = sums.get(k, 0.0) + float(v.detach())
             count += 1
@@ -111,6 +127,7 @@ def update(
             break
     out = {k: v / max(count, 1) for k, v in sums.items()}
     out["kl_stopped"] = float(stopped)
+    out["lr"] = float(optimizer.param_groups[0]["lr"])
     out["minibatch_steps"] = float(count)
     return out
 
