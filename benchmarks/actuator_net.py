@@ -18,32 +18,9 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-import numpy as np
-
-OVERRIDES = ["randomization=paper", "constraints=paper", "randomization.noise_scale=0.25"]
-
-
-def env_rate(actuator: list[str], num_envs: int, workers: int, steps: int) -> float:
-    import gymnasium as gym
-
-    import gcpo_cli
-    from gcpo_cli.env.factory import env_config
-
-    overrides = OVERRIDES + actuator
-    env = gym.make_vec(gcpo_cli.ENV_ID, num_envs=num_envs, workers=workers, overrides=overrides)
-    nominal = np.tile(env_config(overrides=overrides).robot.nominal_q, (num_envs, 1))
-    env.reset(seed=0)
-    for _ in range(50):  # warm up: workers started, robots settled
-        env.step(nominal)
-    start = time.perf_counter()
-    for _ in range(steps):
-        env.step(nominal)
-    rate = num_envs * steps / (time.perf_counter() - start)
-    env.close()
-    return rate
+from env_throughput import env_rate
 
 
 def fitted_network(tmp: Path) -> Path:
@@ -75,15 +52,9 @@ def main() -> None:
         net = args.net.resolve() if args.net else fitted_network(Path(tmp))
         pd, nn = [], []
         for _ in range(args.rounds):
-            pd.append(env_rate(["actuator=pd"], args.num_envs, args.workers, args.steps))
-            nn.append(
-                env_rate(
-                    ["actuator=net", f"actuator.path={net}"],
-                    args.num_envs,
-                    args.workers,
-                    args.steps,
-                )
-            )
+            size = (args.num_envs, args.workers, args.steps)
+            pd.append(env_rate(*size, extra=("actuator=pd",)))
+            nn.append(env_rate(*size, extra=("actuator=net", f"actuator.path={net}")))
     result = {
         "benchmark": "actuator_net",
         "pd_env_steps_per_s": round(statistics.median(pd), 1),

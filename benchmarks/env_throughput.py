@@ -71,14 +71,16 @@ def raw_rate(num_envs: int, workers: int, steps: int) -> float:
     return sum(rates)
 
 
-def env_rate(num_envs: int, workers: int, steps: int) -> float:
+def env_rate(num_envs: int, workers: int, steps: int, extra: tuple[str, ...] = ()) -> float:
+    """Steps/s of the full environment under OVERRIDES + ``extra``, holding the standing pose."""
     import gymnasium as gym
 
     import gcpo_cli
     from gcpo_cli.env.factory import env_config
 
-    env = gym.make_vec(gcpo_cli.ENV_ID, num_envs=num_envs, workers=workers, overrides=OVERRIDES)
-    nominal = np.tile(env_config(overrides=OVERRIDES).robot.nominal_q, (num_envs, 1))
+    overrides = [*OVERRIDES, *extra]
+    env = gym.make_vec(gcpo_cli.ENV_ID, num_envs=num_envs, workers=workers, overrides=overrides)
+    nominal = np.tile(env_config(overrides=overrides).robot.nominal_q, (num_envs, 1))
     env.reset(seed=0)
     for _ in range(50):  # warm up: workers started, robots settled
         env.step(nominal)

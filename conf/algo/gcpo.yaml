@@ -15,7 +15,7 @@ ppo:                                # gcpo_cli/rl/ppo.py, fields of PPOParams
 schedule:                           # Alg. 1's inputs (gcpo_cli/rl/algorithm.py)
   outer_iterations: 40              # H_a
   c_max: 128000                     # environment steps per outer iteration, times (1 - alpha)
-  s_max: 400000                     # it_max of a guided update at alpha = 1 (pairs x rounds)
+  s_max: 100000                     # it_max of a guided update at alpha = 1 (pairs x rounds)
   lambda_d: -0.15                   # alpha = exp(lambda_d t)
   hard_iterations: 10               # H_h
   c_max_hard: 25600                 # c^h_max

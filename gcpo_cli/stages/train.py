@@ -245,6 +245,8 @@ def run(cfg: DictConfig) -> None:
 
 def _live(row: dict) -> str:
     if row["kind"] == "guided":
+        if row["guided_pairs"] == 0:
+            return "guided: the reference set is used up"
         return f"guided: mse {row['guided_mse_before']:.4f} -> {row['guided_mse_after']:.4f}"
     return (
         f"r/step {row['reward_mean']:+.3f}  v_x rms {row['tracking_rms_forward']:.3f}  "
