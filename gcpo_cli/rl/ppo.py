@@ -42,8 +42,11 @@ class PPOParams:
 
 
 def adapt_lr(optimizer: torch.optim.Optimizer, kl: float, p: PPOParams) -> float:
-    """Divide the rate by 1.5 when the KL of a minibatch step passed 2 x target_kl, multiply it
-    by 1.5 when it stayed under half the target; bounded to [1e-5, 1e-2]."""
+    """After an update: divide the rate by 1.5 when its mean KL passed 2 x target_kl, multiply
+    it by 1.5 when it stayed under half the target; bounded to [1e-5, 1e-2]. Once per update,
+    not per minibatch (rsl_rl's place): per minibatch, the first minibatches of every update
+    (ratio ~1, KL ~0) kept raising the rate while KL early stopping cut the epochs before the
+    decreases, and the rate climbed to 7e-3 with KLs of 0.1-0.4 (measured, learning benchmark)."""
     lr = optimizer.param_groups[0]["lr"]
     if p.lr_schedule == "adaptive":
         if kl > 2.0 * p.target_kl:
@@ -116,7 +119,6 @@ def update(
             terms["loss"].backward()
             nn.utils.clip_grad_norm_(policy.parameters(), p.max_grad_norm)
             optimizer.step()
-            adapt_lr(optimizer, float(terms["approx_kl"]), p)
             for k, v in terms.items():
                 sums[k] = sums.get(k, 0.0) + float(v.detach())
             count += 1
@@ -126,6 +128,7 @@ def update(
         if stopped:
             break
     out = {k: v / max(count, 1) for k, v in sums.items()}
+    adapt_lr(optimizer, out["approx_kl"], p)
     out["kl_stopped"] = float(stopped)
     out["lr"] = float(optimizer.param_groups[0]["lr"])
     out["minibatch_steps"] = float(count)
