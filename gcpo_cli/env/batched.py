@@ -211,8 +211,8 @@ class BatchedANYmalEnv(VectorEnv):
             if terminated.any()
             else np.full(self.num_envs, "", dtype=object)
         )
-        clean = self._observe(None)
-        obs = clean if obs_noise is None else (clean + obs_noise).astype(np.float32)
+        clean = self._observation()
+        obs = (clean if obs_noise is None else clean + obs_noise).astype(np.float32)
         infos: dict[str, Any] = {
             "costs": costs,
             "reward_terms": terms,
@@ -312,9 +312,16 @@ class BatchedANYmalEnv(VectorEnv):
         return reward, terms, costs, eta
 
     def _observe(self, noise: np.ndarray | None) -> np.ndarray:
+        obs = self._observation()
+        if noise is not None:
+            obs = obs + noise
+        return obs.astype(np.float32)
+
+    def _observation(self) -> np.ndarray:
+        """The noise-free observation, float64."""
         s = self.state
         rot = s.base_rot
-        obs = np.concatenate(
+        return np.concatenate(
             [
                 s.base_pos[:, 2:3],
                 matrix_to_euler(rot),
@@ -327,9 +334,6 @@ class BatchedANYmalEnv(VectorEnv):
             ],
             axis=1,
         )
-        if noise is not None:
-            obs = obs + noise
-        return obs.astype(np.float32)
 
     def close_extras(self, **kwargs: Any) -> None:
         self.sim.close()
