@@ -12,3 +12,4 @@ attitude_damping: 0.0      # s
 gravity_compensation: 0.3  # share of the weight fed forward through J^T F / k_p
 yaw_gain: 0.0              # stance turning per rad/s of yaw-rate error; 1.0 turns it the wrong way
 acceleration: 1.0          # m/s^2, ramp towards the commanded velocity
+centring_gain: 0.5         # touchdown shifted sideways against the feet's mean lateral drift (1.0: falls at 0.8 m/s)

@@ -12,13 +12,15 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
   ``clearance`` with zero vertical speed at lift-off and touchdown;
 - feet are placed for a level body and rotated against the measured roll and pitch (attitude
   feedback), mapped to joints by analytic IK, and stance legs get a share of the joint offset
-  J^T F / k_p that would let the PD actuator carry the robot's weight without sagging.
+  J^T F / k_p that would let the PD actuator carry the robot's weight without sagging;
+- the touchdown points are shifted sideways against the measured mean lateral offset of the
+  four feet from nominal (``centring_gain``), which keeps the pattern under the body sideways.
 
-Status: not yet the reference controller the paper's guidance needs. It trots in place and
-steps on the spot with two feet down at every step and holds every forward command up to
-0.8 m/s for 10 s without a fall, but loses foot contact at speed (0.5 m/s: 0.15 m/s RMS, 5 % of
-steps on one foot), its feet leave the eta region sideways, and it barely turns. The measured
-table, from ``gcpo gen-reference``, is in BENCHMARKS.md.
+Status: not yet the reference controller the paper's guidance needs. It holds every command
+of the default schedule (forward 0-0.8 m/s, +-0.3 m/s lateral, +-0.5 rad/s yaw) for 10 s without
+a fall, but loses foot contact at speed (0.5 m/s: 0.14 m/s RMS, 3 % of steps on one foot), barely
+moves sideways and barely turns. The measured table, from ``gcpo gen-reference``, is in
+BENCHMARKS.md.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ import numpy as np
 from gcpo_cli.control.ik import foot_jacobians, leg_ik
 from gcpo_cli.env.layout import obs_slices
 from gcpo_cli.robot import RobotDescription
-from gcpo_cli.robot.kinematics import Geometry
+from gcpo_cli.robot.kinematics import Geometry, legs
 
 _S = obs_slices()
 # Diagonal pairs: LF and RH together, RF and LH half a period later.
@@ -54,6 +56,9 @@ class TrotParams:
     # the gait frequency and 1.0 was measured to turn the robot the wrong way
     yaw_gain: float = 0.0
     acceleration: float = 1.0  # m/s^2 (and rad/s^2): the controller ramps towards the command
+    # touchdown shifted sideways against the measured mean lateral offset of all four feet from
+    # nominal: without it the feet are left behind in lateral walking and leave the eta region
+    centring_gain: float = 0.5
 
 
 def _rp_matrix(rpy: np.ndarray) -> np.ndarray:
@@ -140,6 +145,10 @@ class TrotController:
         # swing feet: towards the Raibert touchdown point
         touchdown = _yaw_step(self.nominal_xy[None].repeat(len(obs), 0), yaw_rate * t_stance / 2)
         touchdown = touchdown + (v * t_stance / 2 + p.raibert_gain * (v - v_cmd))[:, None, :]
+        if p.centring_gain > 0:
+            actual = legs(self.geometry, obs[:, _S["joint_position"]]).feet[..., :2]
+            drift_y = (actual[..., 1] - self.nominal_xy[:, 1]).mean(axis=1)  # whole pattern
+            touchdown[..., 1] -= p.centring_gain * drift_y[:, None]
         s = np.clip((psi - p.duty) / (1.0 - p.duty), 0.0, 1.0)[..., None]
         # Cubic Hermite from lift-off to touchdown, leaving and meeting the ground at the stance
         # feet's speed, so that a landing foot is not stopped dead by the ground.
