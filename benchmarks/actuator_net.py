@@ -13,14 +13,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-from env_throughput import env_rate
+from env_throughput import env_rate, setting
 
 
 def fitted_network(tmp: Path) -> Path:
@@ -60,10 +59,7 @@ def main() -> None:
         "pd_env_steps_per_s": round(statistics.median(pd), 1),
         "net_env_steps_per_s": round(statistics.median(nn), 1),
         "ratio_net_to_pd": round(statistics.median(n / p for n, p in zip(nn, pd, strict=True)), 3),
-        "num_envs": args.num_envs,
-        "workers": args.workers,
-        "rounds": args.rounds,
-        "machine": f"{platform.machine()} {os.cpu_count()} cores, {platform.python_version()}",
+        **setting(args),
     }
     print(json.dumps(result))
 

@@ -92,6 +92,16 @@ def env_rate(num_envs: int, workers: int, steps: int, extra: tuple[str, ...] = (
     return rate
 
 
+def setting(args: argparse.Namespace) -> dict:
+    """What every benchmark line reports about how and where it ran."""
+    return {
+        "num_envs": args.num_envs,
+        "workers": args.workers,
+        "rounds": args.rounds,
+        "machine": f"{platform.machine()} {os.cpu_count()} cores, {platform.python_version()}",
+    }
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--num-envs", type=int, default=64)
@@ -108,10 +118,7 @@ def main() -> None:
         "env_steps_per_s": round(statistics.median(env), 1),
         "raw_sim_steps_per_s": round(statistics.median(raw), 1),
         "ratio": round(statistics.median(e / r for e, r in zip(env, raw, strict=True)), 3),
-        "num_envs": args.num_envs,
-        "workers": args.workers,
-        "rounds": args.rounds,
-        "machine": f"{platform.machine()} {os.cpu_count()} cores, {platform.python_version()}",
+        **setting(args),
     }
     print(json.dumps(result))
 

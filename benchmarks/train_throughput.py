@@ -15,14 +15,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-from env_throughput import raw_rate
+from env_throughput import raw_rate, setting
 
 
 def gcpo(cwd: Path, *args: str) -> None:
@@ -74,10 +73,7 @@ def main() -> None:
         "raw_sim_steps_per_s": round(statistics.median(raw), 1),
         "ratio": round(statistics.median(t / r for t, r in zip(rates, raw, strict=True)), 3),
         "env_steps_per_round": train[0]["steps"],
-        "num_envs": args.num_envs,
-        "workers": args.workers,
-        "rounds": args.rounds,
-        "machine": f"{platform.machine()} {os.cpu_count()} cores, {platform.python_version()}",
+        **setting(args),
     }
     print(json.dumps(result))
 
