@@ -109,7 +109,7 @@ def _trainer(cfg: DictConfig, env, env_cfg) -> Trainer:
 
 def _check_finite(trainer: Trainer, row: dict, index: int) -> None:
     for key, value in row.items():
-        if isinstance(value, float) and key != "guided_mse_before" and math.isinf(value):
+        if isinstance(value, float) and math.isinf(value):
             raise TrainingStopped(f"step {index}: {key} is {value}")
         if key in ("loss", "value_loss", "surrogate", "reward_mean") and math.isnan(value):
             raise TrainingStopped(f"step {index}: {key} is NaN")
