@@ -27,7 +27,8 @@ def lint(session: nox.Session) -> None:
 @nox.session(python=PYTHON)
 def demo(session: nox.Session) -> None:
     """The pipeline so far, shrunk: env layout, a standing rollout, reference generation, an
-    actuator network, a short GCPO run (all three phases) and its exported policy."""
+    actuator network, a short GCPO run (all three phases), its exported policy and its
+    evaluation beside the trot controller."""
     session.install("-e", ".")
     session.run("gcpo", "env-info")
     session.run(
@@ -49,6 +50,16 @@ def demo(session: nox.Session) -> None:
         "train.reference=data/reference/demo.parquet",
         "actuator.path=data/actuator/demo.pt",
         "train.export=true",
+        "hydra.run.dir=outputs/demo/train",
+    )
+    session.run(  # every scenario, shrunk, for that policy and the trot controller
+        "gcpo",
+        "evaluate",
+        "debug=smoke",
+        "scenario=all",
+        "checkpoint=outputs/demo/train",
+        "actuator.path=data/actuator/demo.pt",
+        "hydra.run.dir=outputs/demo/evaluate",
     )
 
 

@@ -63,6 +63,44 @@ def train(ctx: typer.Context) -> None:
     run_stage("train", "gcpo train", stage.run, stage.validate, list(ctx.args))
 
 
+@app.command("evaluate", context_settings=_HYDRA_ARGS)
+def evaluate(
+    ctx: typer.Context,
+    delay_ms: Annotated[
+        float | None, typer.Option(help="control delay drawn from U[0, d] ms each step")
+    ] = None,
+    gravity: Annotated[float | None, typer.Option(help="gravity, m/s^2")] = None,
+    push_n: Annotated[float | None, typer.Option(help="horizontal push on the base, N")] = None,
+    push_s: Annotated[float | None, typer.Option(help="push duration, s")] = None,
+    weak_joint: Annotated[
+        str | None, typer.Option(help="joint whose drive gain drops to 24, e.g. LF_KFE")
+    ] = None,
+    payload: Annotated[
+        float | None, typer.Option(help="base mass added, as a fraction (0.1 = +10 %)")
+    ] = None,
+    control_hz: Annotated[
+        float | None, typer.Option(help="controller rate, 400/k Hz (drives stay at 400 Hz)")
+    ] = None,
+) -> None:
+    """Run the paper's robustness scenarios for checkpoint=<run dir> or controller=trot.
+
+    Each option sets the matching perturb.* key (also a Hydra override) in every scenario run.
+    """
+    from gcpo_cli.stages import evaluate as stage
+
+    knobs = {
+        "delay_ms": delay_ms,
+        "gravity": gravity,
+        "push_n": push_n,
+        "push_s": push_s,
+        "weak_joint": weak_joint,
+        "payload": payload,
+        "control_hz": control_hz,
+    }
+    overrides = [f"perturb.{k}={v}" for k, v in knobs.items() if v is not None]
+    run_stage("evaluate", "gcpo evaluate", stage.run, stage.validate, [*ctx.args, *overrides])
+
+
 @app.command("export")
 def export(
     checkpoint: Annotated[

@@ -76,6 +76,30 @@ def test_train_smoke_runs_all_phases_and_exports(workdir):
     assert (workdir / "exported" / "policy.onnx").exists()
 
 
+def test_evaluate_runs_on_the_trained_policy_and_its_run_directory(workdir):
+    """The policy of the smoke training above, through its run directory, on the network."""
+    (run,) = [
+        r
+        for r in run_dirs(workdir, "train")
+        if "seed: 5" in (r / "resolved_config.yaml").read_text()
+    ]
+    res = gcpo(
+        "evaluate",
+        f"checkpoint={run}",
+        "debug=smoke",
+        "scenario=gravity",
+        "--delay-ms",
+        "5",
+        cwd=workdir,
+    )
+    assert res.returncode == 0, res.stderr
+    (out,) = [p.parent for p in (workdir / "outputs" / "evaluate").glob("**/resolved_config.yaml")]
+    summary = json.loads((out / "policy" / "gravity" / "summary.json").read_text())
+    assert summary["variants"] == ["d<=5ms g=1.62"]
+    assert summary["headline"]["rms_forward"] >= 0
+    assert json.loads((out / "summary.json").read_text())["checkpoint"].endswith("last.pt")
+
+
 def test_ctrl_c_saves_and_resume_continues_exactly(workdir):
     res = gcpo("train", "debug=smoke", "seed=7", cwd=workdir)
     assert res.returncode == 0, res.stderr

@@ -1,4 +1,5 @@
 # The model-based trot controller (gcpo_cli/control/trot.py), fields of TrotParams.
+name: trot
 period: 0.3                # s, one gait cycle
 duty: 0.7                  # fraction of the period a foot is on the ground
 clearance: 0.05            # m, swing height

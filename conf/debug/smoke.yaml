@@ -36,3 +36,9 @@ algo:
     lambda_d: -1.0
     hard_iterations: 1
     c_max_hard: 128
+evaluate:
+  num_envs_max: 8
+  workers: 1
+  episodes: 1
+  duration_scale: 0.03
+  trace_episodes: 1

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
+
+import numpy as np
 
 from gcpo_cli.actuator.analytic import IdealPD, SeaDrive, SeaParams
 from gcpo_cli.errors import GcpoError, require
@@ -28,6 +31,10 @@ def check(act: Mapping) -> None:
             p.full_torque_speed,
             f"in (0, max_speed={p.max_speed}) rad/s",
         )
+    scale = act.get("position_gain_scale")
+    if scale is not None:
+        ok = len(scale) == 12 and all(0 < float(v) <= 10 for v in scale)
+        require(ok, "actuator.position_gain_scale", scale, "12 factors in (0, 10], one per joint")
     if kind == "net" and not Path(str(act.get("path"))).is_file():
         stem = Path(str(act.get("path"))).stem
         raise GcpoError(
@@ -37,12 +44,24 @@ def check(act: Mapping) -> None:
 
 
 def make_actuator(act: Mapping, num_envs: int):
-    """IdealPD, SeaDrive or NetActuator for ``num_envs`` instances."""
+    """IdealPD, SeaDrive or NetActuator for ``num_envs`` instances.
+
+    ``position_gain_scale`` (12 factors, optional) weakens or stiffens single drives, as the
+    paper's weak-actuator test does (gain 24 instead of 48: factor 0.5). The analytic drives
+    scale their kp; the network, which has no gain parameter, sees its position-error inputs
+    scaled instead: exact for the proportional part of the drive it learnt, an emulation beyond.
+    """
     check(act)
+    scale = act.get("position_gain_scale")
+    scale = None if scale is None else np.asarray(scale, dtype=float)
     if act["type"] == "pd":
-        return IdealPD(float(act["kp"]), float(act["kd"]))
+        kp = float(act["kp"])
+        return IdealPD(kp if scale is None else kp * scale, float(act["kd"]))
     if act["type"] == "sea":
-        return SeaDrive(SeaParams.from_config(act), num_envs)
+        params = SeaParams.from_config(act)
+        return SeaDrive(
+            params if scale is None else replace(params, kp=params.kp * scale), num_envs
+        )
     from gcpo_cli.actuator.network import NetActuator  # torch only when the network is used
 
-    return NetActuator(act["path"], num_envs)
+    return NetActuator(act["path"], num_envs, error_scale=scale)

@@ -103,8 +103,14 @@ class NetActuator:
 
     hold = True  # one torque per control step, held over the substeps
 
-    def __init__(self, path: str | Path, num_envs: int) -> None:
+    def __init__(
+        self, path: str | Path, num_envs: int, error_scale: np.ndarray | None = None
+    ) -> None:
         net, self.spacing, self.meta = load(path)
+        # per-joint factor on the position error (a weakened drive), tiled over the instances
+        self._error_scale = (
+            None if error_scale is None else np.tile(np.asarray(error_scale, np.float32), num_envs)
+        )
         linear = [m for m in net.mlp if isinstance(m, nn.Linear)]
         self._layers = [
             (m.weight.detach().numpy().astype(np.float32), m.bias.detach().numpy()[:, None])
@@ -130,6 +136,8 @@ class NetActuator:
         depth = len(self._error)
         self._now = (self._now + 1) % depth
         self._error[self._now] = (target - q).reshape(-1)
+        if self._error_scale is not None:
+            self._error[self._now] *= self._error_scale
         self._velocity[self._now] = qd.reshape(-1)
         rows = (self._now - self._lags) % depth
         np.take(self._error, rows, axis=0, out=self._x[:HISTORY])

@@ -59,6 +59,7 @@ class TrotParams:
     # touchdown shifted sideways against the measured mean lateral offset of all four feet from
     # nominal: without it the feet are left behind in lateral walking and leave the eta region
     centring_gain: float = 0.5
+    name: str = "trot"  # the config group's option name (evaluate tells agents apart by it)
 
 
 def _rp_matrix(rpy: np.ndarray) -> np.ndarray:

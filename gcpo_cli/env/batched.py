@@ -109,6 +109,10 @@ class BatchedANYmalEnv(VectorEnv):
         for name, value in vars(fresh).items():
             getattr(self.state, name)[ids] = value
 
+    def push(self, env_ids: np.ndarray, force: np.ndarray, duration: np.ndarray) -> None:
+        """Push the bases with horizontal world forces (k, 3) N for (k,) s (evaluation)."""
+        self.sim.apply_base_force(np.asarray(env_ids), np.asarray(force), np.asarray(duration))
+
     # -- reset ---------------------------------------------------------------------------------
     def _spawn(self, seed: int | None) -> None:
         """Two streams per instance (episode draws, step noise) from the seed."""
@@ -194,7 +198,8 @@ class BatchedANYmalEnv(VectorEnv):
                 )
             s = self.state = self.sim.step(self.torque)
         self.steps += 1
-        reward, terms, costs, eta = self._evaluate(s)
+        qdd = (s.qd - self._qd_hist[:, 0]) / self._dt[:, None]
+        reward, terms, costs, eta = self._evaluate(s, qdd)
         self._qd_hist[:, 1:] = self._qd_hist[:, :-1]
         self._qd_hist[:, 0] = s.qd
         self._q_prev = s.q.copy()
@@ -222,6 +227,9 @@ class BatchedANYmalEnv(VectorEnv):
             "joint_target": self._filtered.copy(),  # what the actuator was asked to track
             "base_twist": clean[:, [4, 5, 9]],  # true forward, lateral velocity and yaw rate
             "contacts": s.foot_force > cfg.contact_threshold,
+            "joint_position": s.q.copy(),  # true joint state, for evaluation traces
+            "joint_velocity": s.qd.copy(),
+            "joint_acceleration": qdd,  # the one the constraints checked
         }
         done = terminated | truncated
         if self.autoreset and done.any():
@@ -231,13 +239,13 @@ class BatchedANYmalEnv(VectorEnv):
             obs[ids] = self._observe(obs_noise)[ids]
         return obs, reward.astype(np.float32), terminated, truncated, infos
 
-    def _evaluate(self, s: SimState):
-        """Reward, its terms, the kappa costs and the eta flags for the state just reached."""
+    def _evaluate(self, s: SimState, qdd: np.ndarray):
+        """Reward, its terms, the kappa costs and the eta flags for the state just reached;
+        ``qdd`` is the joint acceleration over the last control step."""
         cfg, con = self.cfg, self.cfg.constraints
         dt = self._dt
         rpy = matrix_to_euler(s.base_rot)
         v_b, w_b = to_body(s.base_rot, s.base_lin_vel), to_body(s.base_rot, s.base_ang_vel)
-        qdd = (s.qd - self._qd_hist[:, 0]) / dt[:, None]
         feet_base = to_body(s.base_rot, s.foot_pos - s.base_pos[:, None, :])
         foot_height = s.foot_pos[:, :, 2] - self._foot_radius[:, None]
         contact = s.foot_force > cfg.contact_threshold

@@ -37,6 +37,9 @@ _FIXED = [
     ("joint_target", ACTION_DIM),
     ("base_twist", 3),
     ("contacts", 4),
+    ("joint_position", ACTION_DIM),
+    ("joint_velocity", ACTION_DIM),
+    ("joint_acceleration", ACTION_DIM),
 ]
 
 
@@ -89,6 +92,8 @@ class _Shard:
         t[:, c["joint_target"]] = info["joint_target"]
         t[:, c["base_twist"]] = info["base_twist"]
         t[:, c["contacts"]] = info["contacts"]
+        for key in ("joint_position", "joint_velocity", "joint_acceleration"):
+            t[:, c[key]] = info[key]
         t[:, c["terms"]] = np.stack([info["reward_terms"][n] for n in self.names], 1)
         done = info.get("_final_obs")
         t[:, c["_final_obs"]] = 0.0 if done is None else done[:, None]
@@ -99,6 +104,11 @@ class _Shard:
     def reset(self, seed: int | None, command: np.ndarray | None, rows: slice) -> None:
         options = None if command is None else {"command": command[rows]}
         self.table[:, self.cols["obs"]], _ = self.env.reset(seed=seed, options=options)
+
+    def push(self, env_ids: np.ndarray, force: np.ndarray, duration: np.ndarray, rows: slice):
+        mine = (env_ids >= rows.start) & (env_ids < rows.stop)
+        if mine.any():
+            self.env.push(env_ids[mine] - rows.start, force[mine], duration[mine])
 
     def close(self) -> None:
         self.env.close()
@@ -131,6 +141,9 @@ def _worker(conn: Connection, plain_cfg: dict, rows: slice, total: int, shm_name
                 conn.send(None)
             elif command == "command":
                 shard.env.set_command(payload[rows])
+                conn.send(None)
+            elif command == "push":
+                shard.push(*payload, rows)
                 conn.send(None)
             elif command == "close":
                 break
@@ -200,6 +213,8 @@ class ProcessVectorEnv(VectorEnv):
             results = [self._local.env.set_curriculum(*payload)]
         elif command == "command":
             results = [self._local.env.set_command(payload[: self._local.env.num_envs])]
+        elif command == "push":
+            results = [self._local.push(*payload, slice(0, self._local.env.num_envs))]
         else:
             results = []
         for w, conn in enumerate(self._conns):
@@ -236,6 +251,9 @@ class ProcessVectorEnv(VectorEnv):
             "joint_target": t[:, c["joint_target"]],
             "base_twist": t[:, c["base_twist"]],
             "contacts": t[:, c["contacts"]].astype(bool),
+            "joint_position": t[:, c["joint_position"]],
+            "joint_velocity": t[:, c["joint_velocity"]],
+            "joint_acceleration": t[:, c["joint_acceleration"]],
         }
         done = t[:, c["_final_obs"].start].astype(bool)
         if done.any():
@@ -253,6 +271,11 @@ class ProcessVectorEnv(VectorEnv):
 
     def set_command(self, command: np.ndarray) -> None:
         self._call("command", np.asarray(command, dtype=float).reshape(self.num_envs, 3))
+
+    def push(self, env_ids: np.ndarray, force: np.ndarray, duration: np.ndarray) -> None:
+        """Push the listed bases (global indices) with world forces (k, 3) N for (k,) s."""
+        ids = np.asarray(env_ids, dtype=int)
+        self._call("push", (ids, np.asarray(force, float), np.asarray(duration, float)))
 
     def close_extras(self, **kwargs: Any) -> None:
         for conn in self._conns:

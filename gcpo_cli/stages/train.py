@@ -23,6 +23,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from gcpo_cli.env.config import KAPPA_NAMES
 from gcpo_cli.env.factory import env_config, make_vector_env
+from gcpo_cli.env.layout import obs_names
 from gcpo_cli.errors import require
 from gcpo_cli.reference.dataset import load_dataset
 from gcpo_cli.rl.algorithm import AlgParams, plan
@@ -148,6 +149,8 @@ def run(cfg: DictConfig) -> None:
         info = {
             "plan_index": state["counters"]["plan_index"],
             "env_steps": state["counters"]["env_steps"],
+            "obs_layout": obs_names(),  # gcpo evaluate refuses a policy that reads another
+            "robot_digest": env_cfg.robot.digest(),
         }
         save_checkpoint(ckpt / name, state, arch, plain, info)
 

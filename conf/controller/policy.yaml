@@ -1,0 +1,2 @@
+# The learnt policy of `checkpoint=` (gcpo evaluate): it has no parameters of its own.
+name: policy

@@ -1,0 +1,9 @@
+# @package scenarios.gravity
+# Moon gravity with no retuning (paper: RMS 0.2214 m/s in RaiSim).
+title: gravity 1.62 m/s^2
+schedule:
+  - {command: [0.5, 0.0, 0.0], duration_s: 10.0}
+episodes: 4
+grid: {gravity: [1.62]}
+paper:
+  rms_forward: "0.2214 (RaiSim)"

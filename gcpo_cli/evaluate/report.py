@@ -1,0 +1,129 @@
+"""The figures each scenario is quoted by, and the table that sets agents and the paper side by
+side (``scenario=all``)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+from rich.table import Table
+
+from gcpo_cli.evaluate.scenario import Scenario
+
+FORWARD = (0.5, 0.0, 0.0)  # the paper's protocol: 0.5 m/s forward for 10 s
+
+
+def _matches(frame: pd.DataFrame, fields: dict) -> pd.Series:
+    ok = pd.Series(True, index=frame.index)
+    for key, value in fields.items():
+        ok &= frame[key] == value
+    return ok
+
+
+def _segment(scenario: Scenario) -> int:
+    for k, seg in enumerate(scenario.segments):
+        if tuple(seg.command) == FORWARD:
+            return k
+    return 0
+
+
+def headline(scenario: Scenario, summary: pd.DataFrame, variants: pd.DataFrame) -> dict:
+    """Metric name -> value for the combined table (``None`` where not measurable)."""
+    out: dict[str, float | None] = {}
+    if scenario.name == "tracking":
+        for k, seg in enumerate(scenario.segments):
+            row = summary[summary["segment"] == k].iloc[0]
+            axis = int(np.argmax(np.abs(seg.command))) if np.any(seg.command) else 0
+            name = ("rms_forward", "rms_lateral", "rms_yaw_rate")[axis]
+            out[f"{name} @ {', '.join(f'{c:g}' for c in seg.command)}"] = float(row[name])
+        out["falls"] = int(variants["falls"].sum())
+        return out
+    if scenario.name == "constraints":
+        pooled = variants.iloc[0]
+        for key in (
+            "violation_pct_joint_speed",
+            "violation_pct_joint_acceleration",
+            "min_stance_legs",
+            "summed_torque_mean_nm",
+        ):
+            out[key] = pooled[key]
+        out["falls"] = int(variants["falls"].sum())
+        return out
+    chosen = _matches(variants, scenario.headline)
+    if not chosen.any():  # the command line replaced the headline's grid point
+        chosen = pd.Series(True, index=variants.index)
+    if scenario.name == "push":
+        picked = variants[chosen]
+        out["survival_100n_1s"] = float(picked["survived"].sum() / picked["episodes"].sum())
+        cells = variants.groupby(["push_n", "push_s"])[["survived", "episodes"]].sum()
+        out["cells_all_survived"] = f"{int((cells.survived == cells.episodes).sum())}/{len(cells)}"
+        return out
+    seg = _segment(scenario)
+    ids = variants.loc[chosen, "variant"]
+    rows = summary[(summary["segment"] == seg) & summary["variant"].isin(ids)]
+    out["rms_forward"] = float(rows["rms_forward"].iloc[0])
+    out["falls"] = int(variants.loc[chosen, "falls"].sum())
+    if scenario.name == "delay":
+        out["max_survived_delay_ms"] = max_survived(variants, "delay_ms")
+    return out
+
+
+def max_survived(variants: pd.DataFrame, key: str) -> float | None:
+    """The largest value of ``key`` up to which every variant ran without a fall."""
+    best = None
+    for value, group in variants.sort_values(key).groupby(key, sort=True):
+        if group["falls"].sum() > 0:
+            break
+        best = float(value)
+    return best
+
+
+def push_survival(variants: pd.DataFrame) -> pd.DataFrame:
+    """Survival rate per force (rows) and duration (columns), over directions and repeats."""
+    cells = variants.groupby(["push_n", "push_s"])[["survived", "episodes"]].sum()
+    rate = (cells["survived"] / cells["episodes"]).rename("survival").reset_index()
+    return rate.pivot(index="push_n", columns="push_s", values="survival")
+
+
+def fmt(value) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
+
+
+def combined(results: dict[str, dict[str, dict]], scenarios: dict[str, Scenario]) -> pd.DataFrame:
+    """One row per (scenario, metric): a column per agent, then the paper's figure."""
+    agents = list(results)
+    rows = []
+    for name, scenario in scenarios.items():
+        metrics: list[str] = []
+        for agent in agents:
+            metrics += [m for m in results[agent].get(name, {}) if m not in metrics]
+        for metric in metrics:
+            row = {"scenario": name, "title": scenario.title, "metric": metric}
+            for agent in agents:
+                row[agent] = results[agent].get(name, {}).get(metric)
+            key = metric.split(" @ ")[0]
+            row["paper"] = scenario.paper.get(key, "-")
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def rich_table(frame: pd.DataFrame, title: str) -> Table:
+    table = Table(title=title)
+    for col in frame.columns:
+        text = col in ("scenario", "title", "metric", "variant", "command")
+        table.add_column(str(col), justify="left" if text else "right", overflow="fold")
+    for _, row in frame.iterrows():
+        table.add_row(*(fmt(v) for v in row.tolist()))
+    return table
+
+
+def markdown(frame: pd.DataFrame) -> str:
+    header = "| " + " | ".join(map(str, frame.columns)) + " |"
+    rule = "|" + "---|" * len(frame.columns)
+    body = ["| " + " | ".join(fmt(v) for v in row) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join([header, rule, *body]) + "\n"

@@ -1,0 +1,306 @@
+"""``gcpo evaluate``: the paper's robustness experiments for a policy and for the trot controller.
+
+For every agent (the checkpoint's policy, the trot controller, or both for ``scenario=all``) and
+every scenario, the variants run as parallel seeded episodes; the stage writes, under
+``<run>/<agent>/<scenario>/``: ``traces.parquet`` (per step), ``episodes.csv``,
+``summary.csv`` (per variant and command segment), ``variants.csv`` (per variant) and
+``summary.json``; with more than one scenario or agent also ``combined.csv``/``combined.md``,
+the agents side by side with the paper's figures.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from omegaconf import DictConfig, OmegaConf
+from rich.console import Console
+from rich.progress import Progress
+
+from gcpo_cli.config import config_dir
+from gcpo_cli.control.trot import TrotParams
+from gcpo_cli.env.config import EnvConfig
+from gcpo_cli.env.factory import env_config
+from gcpo_cli.errors import require
+from gcpo_cli.evaluate import metrics, report
+from gcpo_cli.evaluate import scenario as sc
+from gcpo_cli.evaluate.agents import PolicyAgent, TrotAgent, check_checkpoint, checkpoint_path
+from gcpo_cli.evaluate.runner import run_batch
+from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
+from gcpo_cli.stage import resolved
+
+AGENTS = ("policy", "trot")
+
+
+def _agents(cfg: DictConfig) -> list[str]:
+    kind = cfg.controller.name
+    require(kind in AGENTS, "controller", kind, f"one of {list(AGENTS)}")
+    compare = cfg.evaluate.compare_trot
+    if compare is None:
+        compare = set(cfg.scenarios) == set(_all_names())
+    return ["policy", "trot"] if kind == "policy" and compare else [kind]
+
+
+def _all_names() -> list[str]:
+    return [str(d) for d in OmegaConf.load(config_dir() / "scenario" / "all.yaml").defaults]
+
+
+def _trot_params(cfg: DictConfig) -> TrotParams:
+    """The controller group when it is the agent; conf/controller/trot.yaml as the baseline."""
+    group = cfg.controller if cfg.controller.name == "trot" else None
+    if group is None:
+        group = OmegaConf.load(config_dir() / "controller" / "trot.yaml")
+    return TrotParams(**group)
+
+
+def _scenarios(cfg: DictConfig, env: EnvConfig) -> dict[str, sc.Scenario]:
+    perturb = OmegaConf.to_container(cfg.perturb, resolve=True)
+    ev = OmegaConf.to_container(cfg.evaluate, resolve=True)
+    return {
+        name: sc.load(name, body, perturb, ev, env.control_dt, env.kp)
+        for name, body in OmegaConf.to_container(cfg.scenarios, resolve=True).items()
+    }
+
+
+def _checkpoint(cfg: DictConfig, env: EnvConfig) -> dict:
+    from gcpo_cli.rl.checkpoint import load_checkpoint
+
+    require(
+        cfg.checkpoint is not None,
+        "checkpoint",
+        None,
+        "a train run directory or .pt file (or controller=trot for the baseline)",
+    )
+    path = checkpoint_path(str(cfg.checkpoint))
+    payload = load_checkpoint(path)
+    check_checkpoint(payload, path, env)
+    return payload
+
+
+def validate(cfg: DictConfig) -> None:
+    env = env_config(resolved(cfg))
+    ev = cfg.evaluate
+    for key in ("num_envs_max", "workers"):
+        require(
+            isinstance(ev[key], int) and ev[key] >= 1, f"evaluate.{key}", ev[key], "an integer >= 1"
+        )
+    require(ev.duration_scale > 0, "evaluate.duration_scale", ev.duration_scale, "a factor > 0")
+    require(
+        ev.trace_episodes is None or ev.trace_episodes >= 0,
+        "evaluate.trace_episodes",
+        ev.trace_episodes,
+        "an integer >= 0",
+    )
+    require(ev.torque_bin_mps > 0, "evaluate.torque_bin_mps", ev.torque_bin_mps, "> 0 m/s")
+    require(len(cfg.scenarios) > 0, "scenario", None, f"one of conf/scenario/: {_all_names()}")
+    _scenarios(cfg, env)
+    agents = _agents(cfg)
+    if "trot" in agents:
+        _trot_params(cfg)
+    if "policy" in agents:
+        _checkpoint(cfg, env)
+
+
+def run(cfg: DictConfig) -> None:
+    seed_everything(cfg.seed)
+    import torch
+
+    torch.set_num_threads(int(cfg.evaluate.torch_threads))
+    plain = resolved(cfg)
+    env_cfg = env_config(plain)
+    scenarios = _scenarios(cfg, env_cfg)
+    agents = _agents(cfg)
+    payload = _checkpoint(cfg, env_cfg) if "policy" in agents else None
+    trot_params = _trot_params(cfg) if "trot" in agents else None
+    out = run_dir()
+    save_config(cfg, out)
+    console = Console()
+    results: dict[str, dict[str, dict]] = {a: {} for a in agents}
+    total = sum(s.steps * s.episodes * len(s.variants) for s in scenarios.values()) * len(agents)
+    start = time.perf_counter()
+    with Progress(disable=not sys.stderr.isatty(), transient=True) as progress:
+        bar = progress.add_task("evaluate", total=total)
+        for agent in agents:
+            for name, scenario in scenarios.items():
+                progress.update(bar, description=f"{agent} / {name}")
+                results[agent][name] = _run_scenario(
+                    cfg,
+                    plain,
+                    env_cfg,
+                    scenario,
+                    agent,
+                    payload,
+                    trot_params,
+                    out / agent / name,
+                    lambda n: progress.advance(bar, n),
+                )
+                console.print(_scenario_table(scenario, agent, out / agent / name))
+    summary = {
+        "stage": "evaluate",
+        "seed": cfg.seed,
+        "agents": agents,
+        "checkpoint": None if payload is None else str(checkpoint_path(str(cfg.checkpoint))),
+        "scenarios": list(scenarios),
+        "results": results,
+        "wall_time_s": time.perf_counter() - start,
+    }
+    if len(scenarios) > 1 or len(agents) > 1:
+        table = report.combined(results, scenarios)
+        _write_csv(out / "combined.csv", table)
+        atomic_write(out / "combined.md", lambda p: p.write_text(report.markdown(table)))
+        console.print(report.rich_table(table.drop(columns="title"), "gcpo evaluate"))
+        summary["combined"] = str(out / "combined.csv")
+    write_json(out / "summary.json", summary)
+    console.print(f"wrote {out}")
+
+
+def _run_scenario(
+    cfg, plain, env_cfg, scenario, agent, payload, trot_params, where: Path, advance
+) -> dict:
+    """Every variant of ``scenario`` for ``agent``; writes its files, returns its headline."""
+    ev = cfg.evaluate
+    dt = env_cfg.control_dt
+    limits = {
+        "joint_speed": env_cfg.constraints.eta.joint_speed,
+        "joint_acceleration": env_cfg.constraints.eta.joint_acceleration,
+    }
+    settle, spawn = int(round(ev.settle_s / dt)), int(round(ev.spawn_s / dt))
+    traced = scenario.trace_episodes
+    groups: dict[tuple, list[int]] = {}
+    for v, p in enumerate(scenario.variants):
+        groups.setdefault(p.env_key(), []).append(v)
+    episodes, summary, overall, traces = [], [], [], []
+    speed_torque: list[tuple[np.ndarray, np.ndarray]] = []
+    batch_no = 0
+    for members in groups.values():
+        first = scenario.variants[members[0]]
+        env_plain = sc.apply_to_env(plain, first)
+        decim = sc.decimation(first, dt)
+        slots = [(v, r) for v in members for r in range(scenario.episodes)]
+        for lo in range(0, len(slots), int(ev.num_envs_max)):
+            chunk = slots[lo : lo + int(ev.num_envs_max)]
+            variant_ids = np.array([v for v, _ in chunk])
+            replicas = np.array([r for _, r in chunk])
+            seed = int(cfg.seed) * 1000 + batch_no
+            batch_no += 1
+
+            def make_agent(n: int, decim: int = decim, env_plain: dict = env_plain):
+                if agent == "policy":
+                    return PolicyAgent(payload)
+                return TrotAgent(env_config(env_plain), n, dt * decim, trot_params)
+
+            batch = run_batch(
+                scenario,
+                scenario.variants,
+                variant_ids,
+                replicas,
+                env_plain,
+                make_agent,
+                decim,
+                dt,
+                int(ev.workers),
+                seed,
+                advance,
+            )
+            e, s, o = metrics.tables(batch, scenario, limits, settle, spawn)
+            e["env"] += lo
+            episodes.append(e)
+            summary.append(s)
+            overall.append(o)
+            keep = np.ones(len(chunk), bool) if traced is None else replicas < traced
+            if keep.any():
+                t = metrics.trace(batch, keep)
+                t["env"] += lo
+                traces.append(t)
+            if scenario.name == "constraints":
+                counted = batch.steps["since_spawn"] >= spawn
+                speed_torque.append(
+                    (
+                        batch.steps["twist"][..., 0][counted],
+                        np.abs(batch.steps["torque"]).sum(-1)[counted],
+                    )
+                )
+    fields = pd.DataFrame([p.as_row() for p in scenario.variants])
+    fields.insert(0, "variant", range(len(fields)))
+    fields.insert(1, "label", [p.label() for p in scenario.variants])
+
+    def tag(frames: list[pd.DataFrame]) -> pd.DataFrame:
+        frame = pd.concat(frames, ignore_index=True)
+        frame = fields.merge(frame, on="variant")
+        frame.insert(0, "scenario", scenario.name)
+        frame.insert(0, "agent", agent)
+        return frame
+
+    episodes_df, summary_df, variants_df = tag(episodes), tag(summary), tag(overall)
+    _write_csv(where / "episodes.csv", episodes_df)
+    _write_csv(where / "summary.csv", summary_df)
+    _write_csv(where / "variants.csv", variants_df)
+    if traces:
+        frame = pd.concat(traces, ignore_index=True)
+        frame.insert(0, "scenario", scenario.name)
+        frame.insert(0, "agent", agent)
+        atomic_write(where / "traces.parquet", lambda p: frame.to_parquet(p, index=False))
+    figures = report.headline(scenario, summary_df, variants_df)
+    extra = {}
+    if speed_torque:
+        bins = metrics.torque_by_velocity(
+            np.concatenate([v for v, _ in speed_torque]),
+            np.concatenate([t for _, t in speed_torque]),
+            float(ev.torque_bin_mps),
+        )
+        _write_csv(where / "torque_by_velocity.csv", bins)
+    if scenario.name == "push":
+        grid = report.push_survival(variants_df)
+        _write_csv(where / "push_survival.csv", grid.reset_index())
+        extra["push_survival"] = {f"{n:g} N": row.to_dict() for n, row in grid.iterrows()}
+    write_json(
+        where / "summary.json",
+        {
+            "agent": agent,
+            "scenario": scenario.name,
+            "title": scenario.title,
+            "seed": cfg.seed,
+            "episodes_per_variant": scenario.episodes,
+            "variants": [p.label() for p in scenario.variants],
+            "headline": figures,
+            "paper": scenario.paper,
+            **extra,
+        },
+    )
+    return figures
+
+
+def _write_csv(path: Path, frame: pd.DataFrame) -> None:
+    atomic_write(path, lambda p: frame.to_csv(p, index=False))
+
+
+def _scenario_table(scenario: sc.Scenario, agent: str, where: Path):
+    """Per variant and segment, the figures a person checks first (all of them: summary.csv)."""
+    frame = pd.read_csv(where / "summary.csv")
+    view = pd.DataFrame(
+        {
+            "variant": frame["label"],
+            "command": [
+                ",".join(f"{c:g}" for c in row)
+                for row in frame[["command_forward", "command_lateral", "command_yaw_rate"]].values
+            ],
+            "falls": frame["falls"],
+            "upright": frame["survived"].astype(str) + "/" + frame["episodes"].astype(str),
+            "RMS fwd": frame["rms_forward"].map("{:.3f}".format),
+            "RMS lat": frame["rms_lateral"].map("{:.3f}".format),
+            "RMS yaw": frame["rms_yaw_rate"].map("{:.3f}".format),
+            "legs≥": frame["min_stance_legs"],
+            "%|qd|>lim": frame["violation_pct_joint_speed"].map("{:.2f}".format),
+            "%|qdd|>lim": frame["violation_pct_joint_acceleration"].map("{:.2f}".format),
+            "Σ|τ| Nm": frame["summed_torque_mean_nm"].map("{:.0f}".format),
+        }
+    )
+    if scenario.name == "push":  # 48 variants: the survival grid says it in one table
+        grid = pd.read_csv(where / "push_survival.csv").set_index("push_n")
+        grid.columns = [f"{float(c):g} s" for c in grid.columns]
+        grid.insert(0, "force", [f"{n:g} N" for n in grid.index])
+        return report.rich_table(grid, f"{agent}: {scenario.title}, survival rate")
+    return report.rich_table(view, f"{agent}: {scenario.title}")
