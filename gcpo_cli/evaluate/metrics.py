@@ -46,8 +46,8 @@ def torque_by_velocity(
     stats = frame.groupby("bin")["torque"].agg(["mean", "std", "count"]).reset_index()
     return pd.DataFrame(
         {
-            "forward_velocity_lo": stats["bin"] * width,
-            "forward_velocity_hi": (stats["bin"] + 1) * width,
+            "forward_velocity_lo": (stats["bin"] * width).round(9),
+            "forward_velocity_hi": ((stats["bin"] + 1) * width).round(9),
             "steps": stats["count"],
             "summed_torque_mean_nm": stats["mean"],
             "summed_torque_std_nm": stats["std"].fillna(0.0),
