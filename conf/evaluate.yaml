@@ -35,3 +35,18 @@ evaluate:
   torque_bin_mps: 0.1         # width of the measured forward-velocity bins for torque
   compare_trot: null          # also run the trot controller (null: only for scenario=all)
   torch_threads: 1
+
+hydra:
+  help:
+    header: |
+      gcpo evaluate: the paper's robustness experiments for checkpoint=<train run dir or .pt>
+      or controller=trot; scenario=all runs every scenario for the policy and the trot.
+
+      Options (each sets perturb.<key> in every scenario it runs):
+        --delay-ms D     control delay drawn from U[0, D] ms at every step
+        --gravity G      gravity, m/s^2
+        --push-n F       horizontal push on the base, N (at the scenario's push_at_s)
+        --push-s S       push duration, s
+        --weak-joint J   joint whose drive gain drops to perturb.weak_kp (24), e.g. LF_KFE
+        --payload P      base mass added, as a fraction (0.1 = +10 %)
+        --control-hz R   controller rate, 400/k Hz (drives stay at 400 Hz)

@@ -93,6 +93,7 @@ def test_grid_expands_and_command_line_knobs_replace_their_axis():
         (Perturbation(control_hz=300.0), "400/k Hz for an integer k"),
         (Perturbation(weak_joint="LF_XYZ"), "one of ['LF_HAA'"),
         (Perturbation(payload=-0.1), "a base-mass fraction in [0, 2]"),
+        (Perturbation(push_n=100.0), "a duration > 0 s with push_n = 100.0 N"),
     ],
 )
 def test_out_of_range_scenario_values_name_the_valid_range(perturbation, message):

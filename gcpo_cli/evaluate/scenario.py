@@ -94,6 +94,12 @@ def check(p: Perturbation, control_dt: float, kp: float, key: str) -> None:
     require(0.0 <= p.push_n <= 1000.0, f"{key}.push_n", p.push_n, "a force in [0, 1000] N")
     require(0.0 <= p.push_s <= 60.0, f"{key}.push_s", p.push_s, "a duration in [0, 60] s")
     require(
+        p.push_n == 0 or p.push_s > 0,
+        f"{key}.push_s",
+        p.push_s,
+        f"a duration > 0 s with push_n = {p.push_n} N (--push-s)",
+    )
+    require(
         p.weak_joint is None or p.weak_joint in JOINT_NAMES,
         f"{key}.weak_joint",
         p.weak_joint,
