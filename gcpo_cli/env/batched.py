@@ -21,7 +21,17 @@ from gcpo_cli.env.randomize import EpisodeDraw, StepNoise, draw_episode
 from gcpo_cli.env.support import distance_to_support, zmp_cart_table
 from gcpo_cli.rotations import euler_to_quat, matrix_to_euler, to_body
 from gcpo_cli.sim.base import SimState
-from gcpo_cli.sim.pybullet_sim import PyBulletSim
+
+
+def make_sim(cfg: EnvConfig, num_envs: int):
+    """The ``sim.backend`` engine for ``num_envs`` instances (each imported only when used)."""
+    if cfg.backend == "mujoco":
+        from gcpo_cli.sim.mujoco_sim import MuJoCoSim
+
+        return MuJoCoSim(num_envs, cfg.robot, cfg.foot_friction, cfg.ground_friction)
+    from gcpo_cli.sim.pybullet_sim import PyBulletSim
+
+    return PyBulletSim(num_envs, cfg.robot, cfg.foot_friction, cfg.ground_friction)
 
 
 def observation_space() -> gym.spaces.Box:
@@ -65,7 +75,7 @@ class BatchedANYmalEnv(VectorEnv):
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
         self.noise_scale = cfg.randomization.noise_scale
         self.reward_scale = cfg.curriculum_scale
-        self.sim = PyBulletSim(num_envs, cfg.robot, cfg.foot_friction, cfg.ground_friction)
+        self.sim = make_sim(cfg, num_envs)
         self.actuator = make_actuator(cfg.actuator, num_envs)
         self._spawn(None)
         n = num_envs

@@ -29,6 +29,7 @@ REWARD_NAMES = (
     "orientation",
 )
 RHO_NAMES = ("joint_speed", "joint_acceleration", "foot_clearance", "foot_region")
+BACKENDS = ("pybullet", "mujoco")  # RaiSim, the paper's main engine, is not on PyPI
 
 
 def _range(cfg: Mapping, key: str, low: float, high: float = np.inf) -> tuple[float, float]:
@@ -207,6 +208,7 @@ class EnvConfig:
     """Everything the environment needs, validated."""
 
     robot: RobotDescription
+    backend: str
     control_dt: float
     substeps: int
     gravity: float
@@ -233,10 +235,10 @@ class EnvConfig:
     def from_config(cls, cfg: Mapping) -> EnvConfig:
         sim, act, task, rew = cfg["sim"], cfg["actuator"], cfg["task"], cfg["reward"]
         require(
-            sim.get("backend") == "pybullet",
+            sim.get("backend") in BACKENDS,
             "sim.backend",
             sim.get("backend"),
-            "one of ['pybullet']",
+            f"one of {list(BACKENDS)}",
         )
         check_actuator(act)
         substeps = sim["substeps"]
@@ -270,6 +272,7 @@ class EnvConfig:
         require(noise >= 0, "task.initial_joint_noise", noise, ">= 0 rad")
         return cls(
             robot=RobotDescription.from_config(cfg["robot"]),
+            backend=str(sim["backend"]),
             control_dt=_positive(sim["control_dt"], "sim.control_dt"),
             substeps=substeps,
             gravity=_positive(sim["gravity"], "sim.gravity"),

@@ -33,6 +33,44 @@ class SimState:
     com_vel: np.ndarray  # (N, 3)
 
 
+def state_from_base(
+    geometry,
+    base_pos: np.ndarray,
+    base_quat: np.ndarray,
+    base_vel: np.ndarray,
+    base_ang_vel: np.ndarray,
+    q: np.ndarray,
+    qd: np.ndarray,
+    foot_force: np.ndarray,
+) -> SimState:
+    """The full state from what an engine reports (base link pose and twist, joints, foot
+    forces): feet and the centre of mass follow from the description's batched kinematics,
+    which matches the engines' own link states to 1e-6 and costs far less than querying them."""
+    from gcpo_cli.robot import kinematics
+    from gcpo_cli.rotations import quat_to_matrix
+
+    rot = quat_to_matrix(base_quat)
+    legs = kinematics.legs(geometry, q, qd)
+    rot_t = rot.transpose(0, 2, 1)
+    feet, feet_vel = legs.feet @ rot_t, legs.feet_vel @ rot_t
+    com, com_vel = (legs.com[:, None] @ rot_t)[:, 0], (legs.com_vel[:, None] @ rot_t)[:, 0]
+    w = base_ang_vel
+    return SimState(
+        base_pos=base_pos,
+        base_quat=base_quat,
+        base_rot=rot,
+        base_lin_vel=base_vel,
+        base_ang_vel=w,
+        q=q,
+        qd=qd,
+        foot_pos=base_pos[:, None, :] + feet,
+        foot_vel=base_vel[:, None, :] + kinematics.cross(w[:, None, :], feet) + feet_vel,
+        foot_force=foot_force,
+        com_pos=base_pos + com,
+        com_vel=base_vel + kinematics.cross(w, com) + com_vel,
+    )
+
+
 class Simulator(Protocol):
     """A batch of independent worlds, each holding one robot on flat ground."""
 

@@ -10,7 +10,7 @@ import pybullet
 
 from gcpo_cli.robot import RobotDescription, kinematics, to_urdf
 from gcpo_cli.rotations import quat_conjugate, quat_multiply, quat_to_matrix
-from gcpo_cli.sim.base import SimState
+from gcpo_cli.sim.base import SimState, state_from_base
 
 _JOINT_LINKS = [leg * 4 + k for leg in range(4) for k in range(3)]  # revolute joints
 _FOOT_LINKS = [leg * 4 + 3 for leg in range(4)]  # fixed foot links
@@ -156,12 +156,8 @@ class PyBulletSim:
         return self._state(rows, foot_force, env_ids)
 
     def _query(self, i: int, foot_force: np.ndarray) -> tuple:
-        """Base pose and twist, joint states (one flat tuple) and the feet's contact forces.
-
-        Only these come from the engine; feet and the centre of mass follow from the
-        description's kinematics, batched (robot.kinematics), which matches PyBullet's own link
-        states to 1e-6 and costs far less than querying them.
-        """
+        """Base pose and twist, joint states (one flat tuple) and the feet's contact forces:
+        all that is asked of the engine (the rest: :func:`state_from_base`)."""
         c, b = self._clients[i], self._bodies[i]
         pos, orn = pybullet.getBasePositionAndOrientation(b, physicsClientId=c)
         lin, ang = pybullet.getBaseVelocity(b, physicsClientId=c)
@@ -184,26 +180,16 @@ class PyBulletSim:
         base_quat = np.einsum("nij,nj->ni", self._to_link_quat[ids], quat_com)
         rot = quat_to_matrix(base_quat)
         offset = np.einsum("nij,nj->ni", rot, self._base_inertial[ids])
-        base_pos = com_base - offset
-        base_vel = v_com_base - kinematics.cross(w, offset)
         geom = self._geometry if env_ids is None else self._geometry.subset(ids)
-        legs = kinematics.legs(geom, q, qd)
-        rot_t = rot.transpose(0, 2, 1)
-        feet, feet_vel = legs.feet @ rot_t, legs.feet_vel @ rot_t
-        com, com_vel = (legs.com[:, None] @ rot_t)[:, 0], (legs.com_vel[:, None] @ rot_t)[:, 0]
-        return SimState(
-            base_pos=base_pos,
-            base_quat=base_quat,
-            base_rot=rot,
-            base_lin_vel=base_vel,
-            base_ang_vel=w,
-            q=q,
-            qd=qd,
-            foot_pos=base_pos[:, None, :] + feet,
-            foot_vel=base_vel[:, None, :] + kinematics.cross(w[:, None, :], feet) + feet_vel,
-            foot_force=foot_force,
-            com_pos=base_pos + com,
-            com_vel=base_vel + kinematics.cross(w, com) + com_vel,
+        return state_from_base(
+            geom,
+            com_base - offset,
+            base_quat,
+            v_com_base - kinematics.cross(w, offset),
+            w,
+            q,
+            qd,
+            foot_force,
         )
 
     def close(self) -> None:

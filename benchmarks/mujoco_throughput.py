@@ -1,0 +1,94 @@
+"""MuJoCo beside PyBullet: raw stepping and the full environment, same robot, same run.
+
+raw: per process, K worlds of the robot in the standing state, each step applying the static
+standing torques and stepping the engine, nothing else (robots re-placed every 400 steps).
+env: gymnasium.make_vec(num_envs=N, workers=W, sim=<engine>) with the paper's randomisation
+and constraints, holding the standing pose. Rounds alternate the four measurements; medians
+are reported, with env/raw per engine and mujoco/pybullet for each. Prints one JSON line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import os
+import statistics
+import time
+
+import numpy as np
+from env_throughput import env_rate, raw_rate, setting
+
+
+def _raw_mujoco_worker(n: int, steps: int, queue: mp.Queue) -> None:
+    import mujoco
+
+    from gcpo_cli.env.batched import BatchedANYmalEnv
+    from gcpo_cli.env.factory import env_config
+
+    cfg = env_config(overrides=["randomization=none", "sim=mujoco"])
+    settle = BatchedANYmalEnv(cfg, n, autoreset=False)
+    settle.reset(seed=0)
+    for _ in range(800):
+        settle.step(np.tile(cfg.robot.nominal_q, (n, 1)))
+    hold = settle.torque.copy()
+    sim = settle.sim
+    snapshot = [(d.qpos.copy(), d.qvel.copy()) for d in sim._data]
+    start = time.perf_counter()
+    for t in range(steps):
+        for i, (m, d) in enumerate(zip(sim._models, sim._data, strict=True)):
+            if t % 400 == 0:
+                d.qpos[:], d.qvel[:] = snapshot[i]
+            d.ctrl[:] = hold[i]
+            mujoco.mj_step(m, d)
+    queue.put(n * steps / (time.perf_counter() - start))
+    settle.close()
+
+
+def raw_mujoco_rate(num_envs: int, workers: int, steps: int) -> float:
+    ctx = mp.get_context("spawn")
+    queue = ctx.Queue()
+    sizes = [num_envs // workers + (w < num_envs % workers) for w in range(workers)]
+    procs = [ctx.Process(target=_raw_mujoco_worker, args=(n, steps, queue)) for n in sizes]
+    for p in procs:
+        p.start()
+    rates = [queue.get() for _ in procs]
+    for p in procs:
+        p.join()
+    return sum(rates)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--num-envs", type=int, default=64)
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--steps", type=int, default=600)
+    parser.add_argument("--rounds", type=int, default=3)
+    args = parser.parse_args()
+    runs: dict[str, list[float]] = {k: [] for k in ("raw_pb", "env_pb", "raw_mj", "env_mj")}
+    for _ in range(args.rounds):
+        runs["raw_pb"].append(raw_rate(args.num_envs, args.workers, args.steps))
+        runs["env_pb"].append(env_rate(args.num_envs, args.workers, args.steps))
+        runs["raw_mj"].append(raw_mujoco_rate(args.num_envs, args.workers, args.steps))
+        runs["env_mj"].append(env_rate(args.num_envs, args.workers, args.steps, ("sim=mujoco",)))
+
+    def ratio(a: str, b: str) -> float:
+        return round(statistics.median(x / y for x, y in zip(runs[a], runs[b], strict=True)), 3)
+
+    result = {
+        "benchmark": "mujoco_throughput",
+        "pybullet_raw_steps_per_s": round(statistics.median(runs["raw_pb"]), 1),
+        "pybullet_env_steps_per_s": round(statistics.median(runs["env_pb"]), 1),
+        "mujoco_raw_steps_per_s": round(statistics.median(runs["raw_mj"]), 1),
+        "mujoco_env_steps_per_s": round(statistics.median(runs["env_mj"]), 1),
+        "pybullet_env_over_raw": ratio("env_pb", "raw_pb"),
+        "mujoco_env_over_raw": ratio("env_mj", "raw_mj"),
+        "mujoco_over_pybullet_raw": ratio("raw_mj", "raw_pb"),
+        "mujoco_over_pybullet_env": ratio("env_mj", "env_pb"),
+        **setting(args),
+    }
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,148 @@
+"""MuJoCo backend: one model and data per instance, robot from generated MJCF.
+
+One model per instance because gravity and the time step live in the model and are set per
+instance (randomisation); compiled MJCF is cached by robot digest. A held base (``hold_base``,
+the hanging test rig) is emulated by putting the base back and zeroing its twist after every
+step, which MuJoCo's weld would do with extra constraint parameters to tune.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from gcpo_cli.robot import FOOT_NAMES, RobotDescription, kinematics
+from gcpo_cli.robot.mjcf import to_mjcf
+from gcpo_cli.sim.base import SimState, state_from_base
+
+
+class MuJoCoSim:
+    """A batch of MuJoCo worlds stepped one after another in this process."""
+
+    def __init__(
+        self, num_envs: int, robot: RobotDescription, foot_friction: float, ground_friction: float
+    ) -> None:
+        self.num_envs = num_envs
+        self._friction = (foot_friction, ground_friction)
+        self._xml: dict[str, str] = {}
+        self._models: list[mujoco.MjModel | None] = [None] * num_envs
+        self._data: list[mujoco.MjData | None] = [None] * num_envs
+        self._geometry = kinematics.Geometry.of([robot] * num_envs)
+        self._gravity = np.tile([0.0, 0.0, -9.81], (num_envs, 1))
+        self._dt = np.full(num_envs, 0.0025)
+        self._push_force = np.zeros((num_envs, 3))
+        self._push_left = np.zeros(num_envs)
+        self._held: dict[int, np.ndarray] = {}  # env -> base qpos to hold
+        self.build(np.arange(num_envs), [robot] * num_envs)
+
+    def build(self, env_ids: np.ndarray, robots: list[RobotDescription]) -> None:
+        for i, robot in zip(env_ids, robots, strict=True):
+            key = robot.digest()
+            if key not in self._xml:
+                self._xml[key] = to_mjcf(robot, *self._friction, 0.0025, 9.81)
+            model = mujoco.MjModel.from_xml_string(self._xml[key])
+            model.opt.gravity[:] = self._gravity[i]
+            model.opt.timestep = self._dt[i]
+            self._models[i], self._data[i] = model, mujoco.MjData(model)
+            self._held.pop(int(i), None)
+            self._geometry.set([i], [robot])
+        model = self._models[env_ids[0]] if len(env_ids) else self._models[0]
+        self._base = model.body("base").id
+        self._feet = np.array([model.geom(name).id for name in FOOT_NAMES])
+        self._floor = model.geom("floor").id
+
+    def reset_state(self, env_ids, base_pos, base_quat, base_lin_vel, base_ang_vel, q, qd) -> None:
+        from gcpo_cli.rotations import quat_to_matrix
+
+        rot_t = quat_to_matrix(base_quat).transpose(0, 2, 1)
+        w_body = np.einsum("nij,nj->ni", rot_t, base_ang_vel)
+        for k, i in enumerate(env_ids):
+            m, d = self._models[i], self._data[i]
+            mujoco.mj_resetData(m, d)
+            d.qpos[:3] = base_pos[k]
+            d.qpos[3:7] = np.roll(base_quat[k], 1)  # x, y, z, w -> w, x, y, z
+            d.qpos[7:] = q[k]
+            d.qvel[:3] = base_lin_vel[k]  # world frame, of the base frame origin
+            d.qvel[3:6] = w_body[k]  # the free joint's angular velocity is in the body frame
+            d.qvel[6:] = qd[k]
+            mujoco.mj_forward(m, d)
+            if int(i) in self._held:
+                self._held[int(i)] = d.qpos[:7].copy()
+        self._push_left[env_ids] = 0.0
+
+    def set_gravity(self, env_ids, gravity) -> None:
+        for k, i in enumerate(env_ids):
+            self._models[i].opt.gravity[:] = gravity[k]
+        self._gravity[env_ids] = gravity
+
+    def set_time_step(self, env_ids, dt) -> None:
+        for k, i in enumerate(env_ids):
+            self._models[i].opt.timestep = float(dt[k])
+        self._dt[env_ids] = dt
+
+    def hold_base(self, env_ids, held: bool) -> None:
+        for i in env_ids:
+            if held:
+                self._held[int(i)] = self._data[i].qpos[:7].copy()
+            else:
+                self._held.pop(int(i), None)
+
+    def apply_base_force(self, env_ids, force, duration) -> None:
+        self._push_force[env_ids] = force
+        self._push_left[env_ids] = duration
+
+    def step(self, torques: np.ndarray) -> SimState:
+        pushing = self._push_left > 0
+        for i in range(self.num_envs):
+            m, d = self._models[i], self._data[i]
+            d.ctrl[:] = torques[i]
+            d.xfrc_applied[self._base, :3] = self._push_force[i] if pushing[i] else 0.0
+            mujoco.mj_step(m, d)
+            held = self._held.get(i)
+            if held is not None:
+                d.qpos[:7] = held
+                d.qvel[:6] = 0.0
+                mujoco.mj_forward(m, d)
+        self._push_left = np.where(pushing, self._push_left - self._dt, self._push_left)
+        return self.read()
+
+    def read(self, env_ids: np.ndarray | None = None) -> SimState:
+        ids = np.arange(self.num_envs) if env_ids is None else np.asarray(env_ids)
+        qpos = np.stack([self._data[i].qpos for i in ids])
+        qvel = np.stack([self._data[i].qvel for i in ids])
+        foot_force = np.stack([self._foot_forces(i) for i in ids])
+        base_quat = np.roll(qpos[:, 3:7], -1, axis=1)  # w, x, y, z -> x, y, z, w
+        from gcpo_cli.rotations import quat_to_matrix
+
+        w_world = np.einsum("nij,nj->ni", quat_to_matrix(base_quat), qvel[:, 3:6])
+        geom = self._geometry if env_ids is None else self._geometry.subset(ids)
+        return state_from_base(
+            geom,
+            qpos[:, :3],
+            base_quat,
+            qvel[:, :3],
+            w_world,
+            qpos[:, 7:],
+            qvel[:, 6:],
+            foot_force,
+        )
+
+    def _foot_forces(self, i: int) -> np.ndarray:
+        """Summed normal force of each foot's contacts with the floor."""
+        m, d = self._models[i], self._data[i]
+        out = np.zeros(4)
+        wrench = np.zeros(6)
+        for c in range(d.ncon):
+            con = d.contact[c]
+            pair = (con.geom1, con.geom2)
+            if self._floor not in pair:
+                continue
+            other = pair[1] if pair[0] == self._floor else pair[0]
+            hit = np.flatnonzero(self._feet == other)
+            if hit.size:
+                mujoco.mj_contactForce(m, d, c, wrench)
+                out[hit[0]] += wrench[0]
+        return out
+
+    def close(self) -> None:
+        self._models, self._data = [], []
