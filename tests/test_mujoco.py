@@ -98,3 +98,23 @@ def test_stages_run_on_mujoco(tmp_path):
         "evaluate", "controller=trot", "debug=smoke", "sim=mujoco", "actuator=sea", cwd=tmp_path
     )
     assert res.returncode == 0, res.stderr
+
+
+def test_foot_forces_equal_mujocos_contact_forces_under_randomisation():
+    env = make_batch(4, ("sim=mujoco", "randomization=paper", "randomization.noise_scale=0.25"))
+    try:
+        env.reset(seed=0)
+        wrench = np.zeros(6)
+        for _ in range(150):
+            env.step(np.tile(env.cfg.robot.nominal_q, (4, 1)))
+            for i in range(4):
+                m, d = env.sim._models[i], env.sim._data[i]
+                expected = np.zeros(5)
+                for c in range(d.ncon):
+                    pair = (d.contact[c].geom1, d.contact[c].geom2)
+                    other = pair[1] if pair[0] == env.sim._floor else pair[0]
+                    mujoco.mj_contactForce(m, d, c, wrench)
+                    expected[env.sim._foot_of_geom[other]] += wrench[0]
+                np.testing.assert_allclose(env.sim._foot_forces(i), expected[:4], atol=1e-9)
+    finally:
+        env.close()

@@ -48,8 +48,10 @@ class MuJoCoSim:
             self._geometry.set([i], [robot])
         model = self._models[env_ids[0]] if len(env_ids) else self._models[0]
         self._base = model.body("base").id
-        self._feet = np.array([model.geom(name).id for name in FOOT_NAMES])
+        feet = [model.geom(name).id for name in FOOT_NAMES]
         self._floor = model.geom("floor").id
+        self._foot_of_geom = np.full(model.ngeom, 4)  # 4: not a foot (base, shank ...)
+        self._foot_of_geom[feet] = np.arange(4)
 
     def reset_state(self, env_ids, base_pos, base_quat, base_lin_vel, base_ang_vel, q, qd) -> None:
         from gcpo_cli.rotations import quat_to_matrix
@@ -128,21 +130,20 @@ class MuJoCoSim:
         )
 
     def _foot_forces(self, i: int) -> np.ndarray:
-        """Summed normal force of each foot's contacts with the floor."""
-        m, d = self._models[i], self._data[i]
-        out = np.zeros(4)
-        wrench = np.zeros(6)
-        for c in range(d.ncon):
-            con = d.contact[c]
-            pair = (con.geom1, con.geom2)
-            if self._floor not in pair:
-                continue
-            other = pair[1] if pair[0] == self._floor else pair[0]
-            hit = np.flatnonzero(self._feet == other)
-            if hit.size:
-                mujoco.mj_contactForce(m, d, c, wrench)
-                out[hit[0]] += wrench[0]
-        return out
+        """Summed normal force of each foot's contacts with the floor.
+
+        Only robot-floor contacts exist (the MJCF's contype/conaffinity), and with elliptic
+        cones a contact's first constraint row is its normal force: one array lookup, about
+        five times faster than asking ``mj_contactForce`` contact by contact."""
+        d = self._data[i]
+        adr = d.contact.efc_address
+        active = adr >= 0  # -1: a contact the solver left out (not yet within its margin)
+        if not active.any():
+            return np.zeros(4)
+        geom = d.contact.geom[active]
+        normal = d.efc_force[adr[active]]
+        robot_geom = geom[:, 0] + geom[:, 1] - self._floor
+        return np.bincount(self._foot_of_geom[robot_geom], weights=normal, minlength=5)[:4]
 
     def close(self) -> None:
         self._models, self._data = [], []
