@@ -273,3 +273,17 @@ def test_bad_evaluate_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and message in lines[0], res.stderr
     assert not (tmp_path / "outputs").exists()
+
+
+def test_an_evaluation_repeats_exactly_under_its_seed(tmp_path):
+    """Delays, initial poses and respawns are all drawn from the seed."""
+    tables = []
+    for k in range(2):
+        cwd = tmp_path / str(k)
+        cwd.mkdir()
+        res = gcpo("evaluate", "controller=trot", "scenario=delay", "seed=4", *FAST, cwd=cwd)
+        assert res.returncode == 0, res.stderr
+        (out,) = [p.parent for p in (cwd / "outputs" / "evaluate").glob("**/resolved_config.yaml")]
+        tables.append(pd.read_parquet(out / "trot" / "delay" / "traces.parquet"))
+    pd.testing.assert_frame_equal(tables[0], tables[1])
+    assert tables[0]["delay_steps"].max() > 0
