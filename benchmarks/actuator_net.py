@@ -10,16 +10,14 @@ Prints one JSON line.
 
 from __future__ import annotations
 
-import argparse
 import json
-import os
 import statistics
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-from env_throughput import env_rate, setting
+from env_throughput import env_rate, parser_with_run_args, setting
 
 
 def fitted_network(tmp: Path) -> Path:
@@ -40,11 +38,7 @@ def fitted_network(tmp: Path) -> Path:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--num-envs", type=int, default=64)
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    parser.add_argument("--steps", type=int, default=600)
-    parser.add_argument("--rounds", type=int, default=3)
+    parser = parser_with_run_args(__doc__)
     parser.add_argument("--net", type=Path, default=None, help="a fitted network (.pt)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:

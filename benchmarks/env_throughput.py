@@ -58,11 +58,12 @@ def _raw_worker(n: int, steps: int, queue: mp.Queue) -> None:
     sim.close()
 
 
-def raw_rate(num_envs: int, workers: int, steps: int) -> float:
+def raw_rate(num_envs: int, workers: int, steps: int, worker=_raw_worker) -> float:
+    """Summed steps/s of ``worker`` (n, steps, queue) run in ``workers`` processes at once."""
     ctx = mp.get_context("spawn")
     queue = ctx.Queue()
     sizes = [num_envs // workers + (w < num_envs % workers) for w in range(workers)]
-    procs = [ctx.Process(target=_raw_worker, args=(n, steps, queue)) for n in sizes]
+    procs = [ctx.Process(target=worker, args=(n, steps, queue)) for n in sizes]
     for p in procs:
         p.start()
     rates = [queue.get() for _ in procs]
@@ -102,13 +103,18 @@ def setting(args: argparse.Namespace) -> dict:
     }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
+def parser_with_run_args(doc: str | None) -> argparse.ArgumentParser:
+    """The run setting every throughput benchmark takes: instances, workers, steps, rounds."""
+    parser = argparse.ArgumentParser(description=doc)
     parser.add_argument("--num-envs", type=int, default=64)
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--steps", type=int, default=600)
     parser.add_argument("--rounds", type=int, default=3)
-    args = parser.parse_args()
+    return parser
+
+
+def main() -> None:
+    args = parser_with_run_args(__doc__).parse_args()
     raw, env = [], []
     for _ in range(args.rounds):
         raw.append(raw_rate(args.num_envs, args.workers, args.steps))

@@ -9,15 +9,13 @@ are reported, with env/raw per engine and mujoco/pybullet for each. Prints one J
 
 from __future__ import annotations
 
-import argparse
 import json
 import multiprocessing as mp
-import os
 import statistics
 import time
 
 import numpy as np
-from env_throughput import env_rate, raw_rate, setting
+from env_throughput import env_rate, parser_with_run_args, raw_rate, setting
 
 
 def _raw_mujoco_worker(n: int, steps: int, queue: mp.Queue) -> None:
@@ -45,31 +43,13 @@ def _raw_mujoco_worker(n: int, steps: int, queue: mp.Queue) -> None:
     settle.close()
 
 
-def raw_mujoco_rate(num_envs: int, workers: int, steps: int) -> float:
-    ctx = mp.get_context("spawn")
-    queue = ctx.Queue()
-    sizes = [num_envs // workers + (w < num_envs % workers) for w in range(workers)]
-    procs = [ctx.Process(target=_raw_mujoco_worker, args=(n, steps, queue)) for n in sizes]
-    for p in procs:
-        p.start()
-    rates = [queue.get() for _ in procs]
-    for p in procs:
-        p.join()
-    return sum(rates)
-
-
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--num-envs", type=int, default=64)
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    parser.add_argument("--steps", type=int, default=600)
-    parser.add_argument("--rounds", type=int, default=3)
-    args = parser.parse_args()
+    args = parser_with_run_args(__doc__).parse_args()
     runs: dict[str, list[float]] = {k: [] for k in ("raw_pb", "env_pb", "raw_mj", "env_mj")}
     for _ in range(args.rounds):
         runs["raw_pb"].append(raw_rate(args.num_envs, args.workers, args.steps))
         runs["env_pb"].append(env_rate(args.num_envs, args.workers, args.steps))
-        runs["raw_mj"].append(raw_mujoco_rate(args.num_envs, args.workers, args.steps))
+        runs["raw_mj"].append(raw_rate(args.num_envs, args.workers, args.steps, _raw_mujoco_worker))
         runs["env_mj"].append(env_rate(args.num_envs, args.workers, args.steps, ("sim=mujoco",)))
 
     def ratio(a: str, b: str) -> float:
