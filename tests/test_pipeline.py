@@ -101,7 +101,10 @@ def test_evaluate_runs_on_the_trained_policy_and_its_run_directory(workdir):
 
 
 def test_ctrl_c_saves_and_resume_continues_exactly(workdir):
-    res = gcpo("train", "debug=smoke", "seed=7", cwd=workdir)
+    # a longer plan than the smoke one, so that the run is still going when the signal lands
+    # even on a loaded machine (at 9 plan steps it once finished first)
+    args = ("debug=smoke", "seed=7", "algo.schedule.outer_iterations=10")
+    res = gcpo("train", *args, cwd=workdir)
     assert res.returncode == 0, res.stderr
     (full,) = [
         r
@@ -110,7 +113,7 @@ def test_ctrl_c_saves_and_resume_continues_exactly(workdir):
     ]
     before = set(p.parent for p in (workdir / "outputs" / "train").glob("*/*/.hydra"))
     proc = subprocess.Popen(
-        [sys.executable, "-m", "gcpo_cli", "train", "debug=smoke", "seed=7"],
+        [sys.executable, "-m", "gcpo_cli", "train", *args],
         cwd=workdir,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
