@@ -18,6 +18,7 @@ from gcpo_cli.env.layout import obs_slices
 from gcpo_cli.evaluate.scenario import Perturbation, Scenario, push_force
 
 _Q = obs_slices()["joint_position"]
+_CMD = obs_slices()["command"]
 _FALL = ETA_NAMES.index("fall")
 
 
@@ -100,7 +101,7 @@ def run_batch(
                 delay.reset(np.arange(n), obs[:, _Q])
             else:
                 env.set_command(command)
-                obs[:, obs_slices()["command"]] = command
+                obs[:, _CMD] = command
             for t in range(seg.steps):
                 if t_global % decimation == 0 or held is None:
                     held = np.asarray(agent.act(obs), dtype=float)
@@ -136,7 +137,7 @@ def run_batch(
                     agent.reset(ids)
                     delay.reset(ids, obs[ids][:, _Q])
                     env.set_command(command)
-                    obs[ids, obs_slices()["command"]] = seg.command
+                    obs[ids, _CMD] = seg.command
                     push_left[ids] = 0  # a respawn ends the push (the simulator drops it)
                     since_spawn[ids] = 0
                     episode[ids] = np.arange(next_episode, next_episode + len(ids))

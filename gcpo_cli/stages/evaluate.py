@@ -105,9 +105,9 @@ def validate(cfg: DictConfig) -> None:
 
 
 def run(cfg: DictConfig) -> None:
-    seed_everything(cfg.seed)
     import torch
 
+    seed_everything(cfg.seed)
     torch.set_num_threads(int(cfg.evaluate.torch_threads))
     plain = resolved(cfg)
     env_cfg = env_config(plain)
