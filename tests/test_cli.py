@@ -25,7 +25,10 @@ def gcpo(*args: str, cwd: Path) -> subprocess.CompletedProcess:
 
 
 def run_dirs(cwd: Path, stage: str) -> list[Path]:
-    return sorted(p.parent for p in (cwd / "outputs" / stage).glob("**/summary.json"))
+    """Finished run directories (their summary beside the resolved config; evaluate's
+    per-scenario folders hold a summary.json of their own)."""
+    found = (cwd / "outputs" / stage).glob("**/summary.json")
+    return sorted(p.parent for p in found if (p.parent / "resolved_config.yaml").exists())
 
 
 def test_env_info_prints_layout_and_writes_summary(tmp_path):

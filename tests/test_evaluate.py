@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
-from test_cli import gcpo
+from test_cli import gcpo, run_dirs
 
 from gcpo_cli.config import compose
 from gcpo_cli.errors import GcpoError
@@ -122,7 +122,7 @@ def smoke_all(tmp_path_factory):
     ckpt = _tiny_checkpoint(cwd / "tiny.pt")
     res = gcpo("evaluate", f"checkpoint={ckpt}", "scenario=all", *FAST, cwd=cwd)
     assert res.returncode == 0, res.stderr
-    (out,) = [p.parent for p in (cwd / "outputs" / "evaluate").glob("**/resolved_config.yaml")]
+    (out,) = run_dirs(cwd, "evaluate")
     return out, res.stdout
 
 
@@ -283,7 +283,7 @@ def test_an_evaluation_repeats_exactly_under_its_seed(tmp_path):
         cwd.mkdir()
         res = gcpo("evaluate", "controller=trot", "scenario=delay", "seed=4", *FAST, cwd=cwd)
         assert res.returncode == 0, res.stderr
-        (out,) = [p.parent for p in (cwd / "outputs" / "evaluate").glob("**/resolved_config.yaml")]
+        (out,) = run_dirs(cwd, "evaluate")
         tables.append(pd.read_parquet(out / "trot" / "delay" / "traces.parquet"))
     pd.testing.assert_frame_equal(tables[0], tables[1])
     assert tables[0]["delay_steps"].max() > 0

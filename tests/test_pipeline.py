@@ -93,7 +93,7 @@ def test_evaluate_runs_on_the_trained_policy_and_its_run_directory(workdir):
         cwd=workdir,
     )
     assert res.returncode == 0, res.stderr
-    (out,) = [p.parent for p in (workdir / "outputs" / "evaluate").glob("**/resolved_config.yaml")]
+    (out,) = run_dirs(workdir, "evaluate")
     summary = json.loads((out / "policy" / "gravity" / "summary.json").read_text())
     assert summary["variants"] == ["d<=5ms g=1.62"]
     assert summary["headline"]["rms_forward"] >= 0

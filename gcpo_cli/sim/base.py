@@ -12,7 +12,7 @@ from typing import Protocol
 
 import numpy as np
 
-from gcpo_cli.robot import RobotDescription
+from gcpo_cli.robot import RobotDescription, kinematics
 
 
 @dataclass
@@ -37,19 +37,17 @@ def state_from_base(
     geometry,
     base_pos: np.ndarray,
     base_quat: np.ndarray,
+    rot: np.ndarray,
     base_vel: np.ndarray,
     base_ang_vel: np.ndarray,
     q: np.ndarray,
     qd: np.ndarray,
     foot_force: np.ndarray,
 ) -> SimState:
-    """The full state from what an engine reports (base link pose and twist, joints, foot
-    forces): feet and the centre of mass follow from the description's batched kinematics,
-    which matches the engines' own link states to 1e-6 and costs far less than querying them."""
-    from gcpo_cli.robot import kinematics
-    from gcpo_cli.rotations import quat_to_matrix
-
-    rot = quat_to_matrix(base_quat)
+    """The full state from what an engine reports (base link pose as quaternion and matrix,
+    twist, joints, foot forces): feet and the centre of mass follow from the description's
+    batched kinematics, which matches the engines' own link states to 1e-6 and costs far less
+    than querying them."""
     legs = kinematics.legs(geometry, q, qd)
     rot_t = rot.transpose(0, 2, 1)
     feet, feet_vel = legs.feet @ rot_t, legs.feet_vel @ rot_t

@@ -13,6 +13,7 @@ import numpy as np
 
 from gcpo_cli.robot import FOOT_NAMES, RobotDescription, kinematics
 from gcpo_cli.robot.mjcf import to_mjcf
+from gcpo_cli.rotations import quat_to_matrix
 from gcpo_cli.sim.base import SimState, state_from_base
 
 
@@ -54,8 +55,6 @@ class MuJoCoSim:
         self._foot_of_geom[feet] = np.arange(4)
 
     def reset_state(self, env_ids, base_pos, base_quat, base_lin_vel, base_ang_vel, q, qd) -> None:
-        from gcpo_cli.rotations import quat_to_matrix
-
         rot_t = quat_to_matrix(base_quat).transpose(0, 2, 1)
         w_body = np.einsum("nij,nj->ni", rot_t, base_ang_vel)
         for k, i in enumerate(env_ids):
@@ -114,14 +113,14 @@ class MuJoCoSim:
         qvel = np.stack([self._data[i].qvel for i in ids])
         foot_force = np.stack([self._foot_forces(i) for i in ids])
         base_quat = np.roll(qpos[:, 3:7], -1, axis=1)  # w, x, y, z -> x, y, z, w
-        from gcpo_cli.rotations import quat_to_matrix
-
-        w_world = np.einsum("nij,nj->ni", quat_to_matrix(base_quat), qvel[:, 3:6])
+        rot = quat_to_matrix(base_quat)
+        w_world = np.einsum("nij,nj->ni", rot, qvel[:, 3:6])
         geom = self._geometry if env_ids is None else self._geometry.subset(ids)
         return state_from_base(
             geom,
             qpos[:, :3],
             base_quat,
+            rot,
             qvel[:, :3],
             w_world,
             qpos[:, 7:],

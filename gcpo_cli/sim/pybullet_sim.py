@@ -185,6 +185,7 @@ class PyBulletSim:
             geom,
             com_base - offset,
             base_quat,
+            rot,
             v_com_base - kinematics.cross(w, offset),
             w,
             q,
