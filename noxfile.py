@@ -28,7 +28,7 @@ def lint(session: nox.Session) -> None:
 def demo(session: nox.Session) -> None:
     """The pipeline so far, shrunk: env layout, a standing rollout, reference generation, an
     actuator network, a short GCPO run (all three phases), its exported policy and its
-    evaluation beside the trot controller."""
+    evaluation beside the trot controller, and the simulator comparison."""
     session.install("-e", ".")
     session.run("gcpo", "env-info")
     session.run(
@@ -60,6 +60,9 @@ def demo(session: nox.Session) -> None:
         "checkpoint=outputs/demo/train",
         "actuator.path=data/actuator/demo.pt",
         "hydra.run.dir=outputs/demo/evaluate",
+    )
+    session.run(  # PyBullet vs MuJoCo on the ideal PD and the drive model, shrunk
+        "gcpo", "compare-sims", "debug=smoke", "hydra.run.dir=outputs/demo/compare_sims"
     )
 
 

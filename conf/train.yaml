@@ -3,6 +3,7 @@
 defaults:
   - base
   - algo: gcpo
+  - policy: mlp
   - _self_
   - experiment: null
   - debug: null
@@ -19,7 +20,3 @@ train:
   reference: data/reference/trot.parquet   # D for the guided updates (gcpo only): gcpo gen-reference
   checkpoint_every: 10              # policy iterations between checkpoints/last.pt
   export: false                     # also write TorchScript + ONNX of the final policy
-policy:                             # Hwangbo et al. (2019): tanh MLPs 256-128
-  actor_hidden: [256, 128]
-  critic_hidden: [256, 128]
-  init_std: 0.1                     # rad; independent noise on 400 Hz joint targets excites hard

@@ -101,6 +101,14 @@ def evaluate(
     run_stage("evaluate", "gcpo evaluate", stage.run, stage.validate, [*ctx.args, *overrides])
 
 
+@app.command("compare-sims", context_settings=_HYDRA_ARGS)
+def compare_sims(ctx: typer.Context) -> None:
+    """Train PPO on the forward-sprint task per simulator x actuator model; time and gait tables."""
+    from gcpo_cli.stages import compare_sims as stage
+
+    run_stage("compare_sims", "gcpo compare-sims", stage.run, stage.validate, list(ctx.args))
+
+
 @app.command("export")
 def export(
     checkpoint: Annotated[

@@ -26,3 +26,15 @@ def compose(stage: str = "env_info", overrides: Sequence[str] = ()) -> DictConfi
         GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
         return hydra_compose(config_name=stage, overrides=list(overrides))
+
+
+def group_option(group: str, option: str) -> DictConfig:
+    """One option of a config group as a stage would get it (``sim=mujoco`` -> its ``sim``
+    section, defaults list applied), also from inside a running stage (compare-sims)."""
+    from hydra import compose as hydra_compose
+    from hydra.core.global_hydra import GlobalHydra
+
+    overrides = [f"{group}={option}"]
+    if GlobalHydra.instance().is_initialized():  # inside a Hydra job: its search path is ours
+        return hydra_compose(config_name="base", overrides=overrides)[group]
+    return compose("base", overrides)[group]

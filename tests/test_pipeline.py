@@ -46,7 +46,8 @@ def test_fit_actuator_leaves_a_network_the_environment_runs_on(workdir):
 
 
 def metrics(run) -> pd.DataFrame:
-    return pd.read_csv(run / "metrics.csv").drop(columns=["wall_s", "steps_per_s"])
+    timings = ["wall_s", "steps_per_s", "collect_s", "update_s"]
+    return pd.read_csv(run / "metrics.csv").drop(columns=timings)
 
 
 def test_train_smoke_runs_all_phases_and_exports(workdir):

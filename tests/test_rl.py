@@ -245,7 +245,7 @@ def test_same_seed_same_iterations_and_resume_continues_exactly(tmp_path):
     rows_c = run_plan(c, steps, len(steps))
     for x, y in zip(rows_a, rows_b + rows_c, strict=True):
         assert x.keys() == y.keys()
-        for k in x:
+        for k in x.keys() - {"collect_s", "update_s"}:  # timings differ run to run
             assert x[k] == y[k] or (np.isnan(x[k]) and np.isnan(y[k])), k
     for pa, pc in zip(a.policy.parameters(), c.policy.parameters(), strict=True):
         torch.testing.assert_close(pa, pc, rtol=0, atol=0)

@@ -13,3 +13,4 @@ coulomb_friction: 0.3     # Nm
 viscous_friction: 0.1     # Nm s/rad
 friction_smoothing: 0.05  # rad/s, tanh width standing in for sign(dq)
 torque_limit: 35.0        # Nm; the paper clips applied torques to [-35, 35]
+feedforward_gravity: 0.0  # share of the standing weight fed forward as joint torque (-J^T F / 4)

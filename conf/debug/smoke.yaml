@@ -42,3 +42,11 @@ evaluate:
   episodes: 1
   duration_scale: 0.03
   trace_episodes: 1
+compare:
+  actuators: [pd, sea]
+  sims_table_actuator: pd
+  num_envs: 2
+  workers: 1
+  n_steps: 64
+  iterations: 1
+  gait: {seconds: 0.25, num_envs: 1}

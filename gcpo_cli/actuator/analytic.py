@@ -54,8 +54,11 @@ class SeaDrive:
 
     hold = True  # one torque per control step, held over the substeps
 
-    def __init__(self, params: SeaParams, num_envs: int) -> None:
+    def __init__(
+        self, params: SeaParams, num_envs: int, feedforward: np.ndarray | None = None
+    ) -> None:
         self.p = params
+        self.feedforward = np.zeros(12) if feedforward is None else feedforward  # Nm, (12,)
         self._targets = np.zeros((num_envs, params.delay_steps + 1, 12))  # newest first
         self._motor = np.zeros((num_envs, 12))  # torque the motor currently produces
 
@@ -79,7 +82,7 @@ class SeaDrive:
         p = self.p
         self._targets[:, 1:] = self._targets[:, :-1]
         self._targets[:, 0] = target
-        command = p.kp * (self._targets[:, -1] - q) - p.kd * qd
+        command = p.kp * (self._targets[:, -1] - q) - p.kd * qd + self.feedforward
         alpha = (dt / (dt + 1.0 / (2 * np.pi * p.bandwidth_hz)))[:, None]
         motor = self._motor + alpha * (command - self._motor)
         limit = self.torque_limit(qd, motor)

@@ -1,4 +1,10 @@
-"""The environment's actuator from the ``actuator`` config group: pd, sea or net."""
+"""The environment's actuator from the ``actuator`` config group: pd, sea or net.
+
+The drive model also takes a feed-forward torque, as RaiSim's PD drives do and as the paper
+varies it: ``feedforward_gravity`` is the share of the standing robot's gravity load fed forward,
+-J^T F per leg at the nominal pose with the weight split evenly over the four feet (a fixed
+torque per joint: it does not follow the pose or the contacts).
+"""
 
 from __future__ import annotations
 
@@ -10,6 +16,7 @@ import numpy as np
 
 from gcpo_cli.actuator.analytic import IdealPD, SeaDrive, SeaParams
 from gcpo_cli.errors import GcpoError, require
+from gcpo_cli.robot.description import RobotDescription
 
 TYPES = ("pd", "sea", "net")
 
@@ -31,6 +38,9 @@ def check(act: Mapping) -> None:
             p.full_torque_speed,
             f"in (0, max_speed={p.max_speed}) rad/s",
         )
+        ff = act.get("feedforward_gravity", 0.0)
+        ok = isinstance(ff, int | float) and 0.0 <= ff <= 2.0
+        require(ok, "actuator.feedforward_gravity", ff, "a share in [0, 2]")
     scale = act.get("position_gain_scale")
     if scale is not None:
         ok = len(scale) == 12 and all(0 < float(v) <= 10 for v in scale)
@@ -43,7 +53,18 @@ def check(act: Mapping) -> None:
         )
 
 
-def make_actuator(act: Mapping, num_envs: int):
+def stance_gravity_torque(robot: RobotDescription) -> np.ndarray:
+    """Joint torques (12,) that hold the robot's weight, shared by four feet, at the nominal
+    pose: -J^T F per leg with F = m g / 4 upwards (base level)."""
+    from gcpo_cli.control.ik import foot_jacobians
+    from gcpo_cli.robot.kinematics import Geometry
+
+    jac = foot_jacobians(Geometry.of([robot]), robot.nominal_q[None])[0]  # (4, 3, 3)
+    force = np.array([0.0, 0.0, robot.total_mass * 9.81 / 4])
+    return -np.einsum("lcj,c->lj", jac, force).reshape(12)
+
+
+def make_actuator(act: Mapping, num_envs: int, robot: RobotDescription | None = None):
     """IdealPD, SeaDrive or NetActuator for ``num_envs`` instances.
 
     ``position_gain_scale`` (12 factors, optional) weakens or stiffens single drives, as the
@@ -59,8 +80,13 @@ def make_actuator(act: Mapping, num_envs: int):
         return IdealPD(kp if scale is None else kp * scale, float(act["kd"]))
     if act["type"] == "sea":
         params = SeaParams.from_config(act)
+        share = float(act.get("feedforward_gravity", 0.0))
+        ff = None
+        if share > 0:
+            require(robot is not None, "actuator.feedforward_gravity", share, "0 without a robot")
+            ff = share * stance_gravity_torque(robot)
         return SeaDrive(
-            params if scale is None else replace(params, kp=params.kp * scale), num_envs
+            params if scale is None else replace(params, kp=params.kp * scale), num_envs, ff
         )
     from gcpo_cli.actuator.network import NetActuator  # torch only when the network is used
 

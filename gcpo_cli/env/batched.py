@@ -76,7 +76,7 @@ class BatchedANYmalEnv(VectorEnv):
         self.noise_scale = cfg.randomization.noise_scale
         self.reward_scale = cfg.curriculum_scale
         self.sim = make_sim(cfg, num_envs)
-        self.actuator = make_actuator(cfg.actuator, num_envs)
+        self.actuator = make_actuator(cfg.actuator, num_envs, cfg.robot)
         self._spawn(None)
         n = num_envs
         self.draws: list[EpisodeDraw | None] = [None] * n
@@ -236,6 +236,7 @@ class BatchedANYmalEnv(VectorEnv):
             "torque": self.torque.copy(),
             "joint_target": self._filtered.copy(),  # what the actuator was asked to track
             "base_twist": clean[:, [4, 5, 9]],  # true forward, lateral velocity and yaw rate
+            "command": self.command.copy(),  # the command base_twist answers (before a reset)
             "contacts": s.foot_force > cfg.contact_threshold,
             "joint_position": s.q.copy(),  # true joint state, for evaluation traces
             "joint_velocity": s.qd.copy(),

@@ -36,6 +36,7 @@ _FIXED = [
     ("torque", ACTION_DIM),
     ("joint_target", ACTION_DIM),
     ("base_twist", 3),
+    ("command", 3),
     ("contacts", 4),
     ("joint_position", ACTION_DIM),
     ("joint_velocity", ACTION_DIM),
@@ -90,9 +91,14 @@ class _Shard:
         t[:, c["eta"]] = info["eta"]
         t[:, c["torque"]] = info["torque"]
         t[:, c["joint_target"]] = info["joint_target"]
-        t[:, c["base_twist"]] = info["base_twist"]
         t[:, c["contacts"]] = info["contacts"]
-        for key in ("joint_position", "joint_velocity", "joint_acceleration"):
+        for key in (
+            "base_twist",
+            "command",
+            "joint_position",
+            "joint_velocity",
+            "joint_acceleration",
+        ):
             t[:, c[key]] = info[key]
         t[:, c["terms"]] = np.stack([info["reward_terms"][n] for n in self.names], 1)
         done = info.get("_final_obs")
@@ -250,6 +256,7 @@ class ProcessVectorEnv(VectorEnv):
             "torque": t[:, c["torque"]],
             "joint_target": t[:, c["joint_target"]],
             "base_twist": t[:, c["base_twist"]],
+            "command": t[:, c["command"]],
             "contacts": t[:, c["contacts"]].astype(bool),
             "joint_position": t[:, c["joint_position"]],
             "joint_velocity": t[:, c["joint_velocity"]],

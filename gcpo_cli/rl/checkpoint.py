@@ -24,8 +24,10 @@ FORMAT = "gcpo-checkpoint/1"
 
 
 def build_policy(arch: dict, action_offset: np.ndarray) -> ActorCritic:
+    """The actor-critic of ``arch``; ``arch["obs_dim"]`` when it reads another state than the
+    109-dimensional observation (the simulator comparison's 34)."""
     return ActorCritic(
-        OBS_DIM,
+        int(arch.get("obs_dim", OBS_DIM)),
         ACTION_DIM,
         len(KAPPA_NAMES),
         torch.as_tensor(action_offset, dtype=torch.float32),
@@ -79,7 +81,7 @@ def export(checkpoint: str | Path, out_dir: str | Path) -> tuple[Path, Path]:
     policy = policy_from_checkpoint(load_checkpoint(checkpoint))
     module = _Deployed(policy).eval()
     out_dir = Path(out_dir)
-    example = torch.zeros(1, OBS_DIM)
+    example = torch.zeros(1, policy.norm.mean.shape[0])
     with warnings.catch_warnings():  # both exporters warn about their own deprecation paths
         warnings.simplefilter("ignore")
         scripted = torch.jit.trace(module, example)

@@ -10,13 +10,14 @@ a checkpoint needs: networks, optimisers, normaliser, curriculum, counters, RNG 
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
 import torch
 
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES
-from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
+from gcpo_cli.env.layout import ACTION_DIM
 from gcpo_cli.rl.guided import GuidedParams, ReferencePool, guided_update
 from gcpo_cli.rl.policy import ActorCritic
 from gcpo_cli.rl.ppo import PPOParams, backtrack, constraint_surrogate, update
@@ -71,8 +72,8 @@ class Trainer:
         self.iteration = 0  # policy iterations done
         self.env_steps = 0
         self.plan_index = 0  # position in the unrolled Alg. 1 (see algorithm.plan)
-        n = env.num_envs
-        self.rollout = Rollout(n_steps, n, OBS_DIM, ACTION_DIM, len(KAPPA_NAMES))
+        self.obs_dim = int(env.single_observation_space.shape[0])  # 109, or a task's own state
+        self.rollout = Rollout(n_steps, env.num_envs, self.obs_dim, ACTION_DIM, len(KAPPA_NAMES))
 
     # -- PolicyOptimization -------------------------------------------------------------------
     def collect(self) -> dict[str, float]:
@@ -98,7 +99,7 @@ class Trainer:
             for k, v in info["reward_terms"].items():
                 sums["reward_terms"][k] = sums["reward_terms"].get(k, 0.0) + float(np.mean(v))
             sums["eta"] += info["eta"][terminated].sum(axis=0)
-            twist_err += np.mean((info["base_twist"] - obs[:, -3:]) ** 2, axis=0)
+            twist_err += np.mean((info["base_twist"] - info["command"]) ** 2, axis=0)
             length += 1
             ended_lengths += length[done].tolist()
             length[done] = 0
@@ -108,7 +109,8 @@ class Trainer:
         stats.update({f"eta_{k}": float(c) for k, c in zip(ETA_NAMES, sums["eta"], strict=True)})
         stats["reward_mean"] = float(r.rewards.mean())
         stats["terminations"] = float(r.terminated.sum())
-        stats["episode_length"] = float(np.mean(ended_lengths + length.tolist()))
+        running = [k for k in length.tolist() if k > 0]  # unfinished, as far as they got
+        stats["episode_length"] = float(np.mean(ended_lengths + running))
         for k, name in enumerate(("forward", "lateral", "yaw")):
             stats[f"tracking_rms_{name}"] = float(np.sqrt(twist_err[k] / self.n_steps))
         violations = (r.costs > 0).mean(axis=(0, 1))
@@ -118,8 +120,11 @@ class Trainer:
 
     def policy_optimization(self, kind: str) -> dict[str, float]:
         """Collect, then update with ``kind`` in {"ppo", "acppo", "hcppo"}."""
+        tick = time.perf_counter()
         stats = self.collect()
-        self.policy.norm.update(torch.as_tensor(self.rollout.obs.reshape(-1, OBS_DIM)))
+        stats["collect_s"] = time.perf_counter() - tick
+        tick = time.perf_counter()
+        self.policy.norm.update(torch.as_tensor(self.rollout.obs.reshape(-1, self.obs_dim)))
         batch = make_batch(
             self.rollout,
             self.policy,
@@ -150,6 +155,7 @@ class Trainer:
             stats[f"limit_{name}"] = float(self.c.limits[k]) if self.c.hard[k] else float("nan")
             stats[f"zeta_{name}"] = float(zeta[k])
         stats.update(terms)
+        stats["update_s"] = time.perf_counter() - tick
         stats.update(kept_fraction=batch.kept, discarded_steps=float(batch.discarded))
         stats["log_std_mean"] = float(self.policy.log_std.detach().mean())
         stats.update(noise_scale=self.noise_scale, reward_scale=self.reward_scale)

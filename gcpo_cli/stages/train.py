@@ -74,12 +74,19 @@ def validate(cfg: DictConfig) -> None:
         load_dataset(t.reference, env_config(resolved(cfg)).robot.digest())
 
 
-def _trainer(cfg: DictConfig, env, env_cfg) -> Trainer:
-    a, t = cfg.algo, cfg.train
-    policy = build_policy(OmegaConf.to_container(cfg.policy), env_cfg.robot.nominal_q)
+def policy_arch(cfg: DictConfig, env) -> dict:
+    """The ``policy`` config plus the size of the state it reads, as checkpoints store it."""
+    obs_dim = int(env.single_observation_space.shape[0])
+    return {**OmegaConf.to_container(cfg.policy, resolve=True), "obs_dim": obs_dim}
+
+
+def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int) -> Trainer:
+    """The Trainer for ``cfg.algo`` and ``cfg.policy`` on ``env`` (also used by compare-sims)."""
+    a = cfg.algo
+    policy = build_policy(policy_arch(cfg, env), env_cfg.robot.nominal_q)
     pool = None
     if a.name == "gcpo":
-        obs, actions, _ = load_dataset(t.reference, env_cfg.robot.digest())
+        obs, actions, _ = load_dataset(cfg.train.reference, env_cfg.robot.digest())
         pool = ReferencePool(obs, actions, np.random.default_rng(cfg.seed))
     c = a.constraints
     constraints = ConstraintParams(
@@ -97,7 +104,7 @@ def _trainer(cfg: DictConfig, env, env_cfg) -> Trainer:
     return Trainer(
         env,
         policy,
-        int(t.n_steps),
+        n_steps,
         PPOParams(**a.ppo),
         float(a.lr),
         constraints,
@@ -131,7 +138,7 @@ def run(cfg: DictConfig) -> None:
     out = run_dir()
     save_config(cfg, out)
     env = make_vector_env(int(t.num_envs), plain, workers=int(t.workers))
-    trainer = _trainer(cfg, env, env_cfg)
+    trainer = make_trainer(cfg, env, env_cfg, int(t.n_steps))
     rows: list[dict] = []
     if cfg.resume is not None:
         previous = Path(str(cfg.resume))
@@ -140,7 +147,7 @@ def run(cfg: DictConfig) -> None:
             rows = pd.read_csv(previous / "metrics.csv").to_dict("records")
             rows = [r for r in rows if r["plan_index"] < trainer.plan_index]
     steps = plan(AlgParams(name=cfg.algo.name, **cfg.algo.schedule), t.n_steps * t.num_envs)
-    arch = plain["policy"]
+    arch = policy_arch(cfg, env)
     ckpt = out / "checkpoints"
     best = -np.inf if not rows else max(r.get("reward_mean", -np.inf) for r in rows)
     good_state = copy.deepcopy(trainer.state_dict())  # a snapshot, not the live tensors
