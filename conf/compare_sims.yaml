@@ -11,7 +11,7 @@ defaults:
   - override task: sprint
   - override constraints: none      # only falls end an episode
 
-stage: compare_sims
+stage: compare-sims
 compare:
   sims: [pybullet, mujoco]          # options of conf/sim/
   actuators: [pd, sea, net, sea_feedforward, sea_damping]   # options of conf/actuator/

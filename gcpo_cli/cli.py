@@ -109,6 +109,33 @@ def compare_sims(ctx: typer.Context) -> None:
     run_stage("compare_sims", "gcpo compare-sims", stage.run, stage.validate, list(ctx.args))
 
 
+@app.command("plot")
+def plot(
+    kind: Annotated[
+        str, typer.Argument(help="kde, scatter, curves, tracking, torque, sims, actuator")
+    ],
+    run_dirs: Annotated[list[Path], typer.Argument(help="run directories of the stage it reads")],
+    out: Annotated[Path | None, typer.Option(help="directory (default: <first run>/plots)")] = None,
+    format: Annotated[str, typer.Option("--format", help="png, pdf or both")] = "png",
+    y: Annotated[str, typer.Option(help="curves: the metrics.csv column")] = "discounted_return",
+    scenario: Annotated[
+        str | None, typer.Option(help="evaluate scenario to read (default per kind)")
+    ] = None,
+) -> None:
+    """Draw one of the paper's figures from run directories (PNG/PDF + a JSON of the numbers)."""
+    from gcpo_cli.errors import GcpoError
+    from gcpo_cli.plot.kinds import render
+    from gcpo_cli.stage import fail
+
+    target = out if out is not None else run_dirs[0] / "plots"
+    try:
+        paths = render(kind, run_dirs, target, format, y, scenario)
+    except GcpoError as exc:
+        fail(str(exc))
+    for path in paths:
+        typer.echo(f"wrote {path}")
+
+
 @app.command("export")
 def export(
     checkpoint: Annotated[

@@ -14,9 +14,10 @@ from test_cli import gcpo, run_dirs
 from gcpo_cli.actuator.analytic import SeaDrive, SeaParams
 from gcpo_cli.actuator.factory import make_actuator, stance_gravity_torque
 from gcpo_cli.compare.gait import gait_summary
-from gcpo_cli.compare.task import ForwardSprint, discounted_returns, forward_reward, state_names
+from gcpo_cli.compare.task import ForwardSprint, forward_reward, state_names
 from gcpo_cli.env.layout import obs_names
 from gcpo_cli.rl.checkpoint import load_checkpoint, policy_from_checkpoint
+from gcpo_cli.rl.gae import discounted_returns
 from gcpo_cli.robot import JOINT_NAMES
 
 
@@ -118,7 +119,7 @@ def test_drive_feedforward_and_damping_variants():
 def test_compare_sims_smoke_writes_both_tables(tmp_path):
     res = gcpo("compare-sims", "debug=smoke", "seed=2", cwd=tmp_path)
     assert res.returncode == 0, res.stderr
-    (out,) = run_dirs(tmp_path, "compare_sims")
+    (out,) = run_dirs(tmp_path, "compare-sims")
     summary = json.loads((out / "summary.json").read_text())
     runs = {(r["sim"], r["actuator"]) for r in summary["runs"]}
     assert runs == {(s, a) for s in ("pybullet", "mujoco") for a in ("pd", "sea")}
@@ -150,6 +151,10 @@ def test_compare_sims_smoke_writes_both_tables(tmp_path):
     assert policy.mean(torch.zeros(1, 34)).shape == (1, 12)
     assert json.loads((run / "gait.json").read_text())["legs"].keys() == {"LF", "RF", "LH", "RH"}
     assert "seed: 2" in (out / "resolved_config.yaml").read_text()
+    res = gcpo("plot", "sims", str(out), cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    bars = json.loads((out / "plots" / "sims.json").read_text())["bars"]
+    assert len(bars) == 5 and bars[-1]["seconds"] == pytest.approx(1820.8244)
 
 
 @pytest.mark.parametrize(

@@ -28,6 +28,12 @@ def test_fit_actuator_leaves_a_network_the_environment_runs_on(workdir):
     rmse = summary["rmse_nm"]
     assert rmse["network"]["val"] < rmse["ideal_pd"]["val"]
     assert summary["samples"]["val"] > 0 and summary["samples"]["train"] > 0
+    held_out = pd.read_parquet(out / "validation.parquet")
+    assert len(held_out) == summary["samples"]["val"]
+    res = gcpo("plot", "actuator", str(out), cwd=workdir)  # the figure from the real run
+    assert res.returncode == 0, res.stderr
+    meta = json.loads((out / "plots" / "actuator.json").read_text())
+    assert meta["rmse_nm"]["network"] == pytest.approx(rmse["network"]["val"], rel=1e-4)
     assert (out / "torque_fit.png").read_bytes()[:4] == b"\x89PNG"
     data = workdir / "data" / "actuator"
     log = pd.read_parquet(data / "anydrive.parquet")
@@ -75,6 +81,9 @@ def test_train_smoke_runs_all_phases_and_exports(workdir):
     )
     assert res.returncode == 0, res.stderr
     assert (workdir / "exported" / "policy.onnx").exists()
+    res = gcpo("plot", "curves", str(run), "--format", "pdf", cwd=workdir)
+    assert res.returncode == 0, res.stderr
+    assert (run / "plots" / "curves_discounted_return.pdf").read_bytes()[:5] == b"%PDF-"
 
 
 def test_evaluate_runs_on_the_trained_policy_and_its_run_directory(workdir):
@@ -99,6 +108,10 @@ def test_evaluate_runs_on_the_trained_policy_and_its_run_directory(workdir):
     assert summary["variants"] == ["d<=5ms g=1.62"]
     assert summary["headline"]["rms_forward"] >= 0
     assert json.loads((out / "summary.json").read_text())["checkpoint"].endswith("last.pt")
+    res = gcpo("plot", "tracking", str(out), "--scenario", "gravity", cwd=workdir)
+    assert res.returncode == 0, res.stderr
+    (agent,) = json.loads((out / "plots" / "tracking.json").read_text())["agents"]
+    assert agent["label"] == "gcpo (pybullet, seed 5)"
 
 
 def test_ctrl_c_saves_and_resume_continues_exactly(workdir):

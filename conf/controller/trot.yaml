@@ -4,13 +4,24 @@ period: 0.3                # s, one gait cycle
 duty: 0.7                  # fraction of the period a foot is on the ground
 clearance: 0.05            # m, swing height
 height: 0.45               # m, desired base height
-raibert_gain: 0.05         # s, touchdown shift per m/s of velocity error
-stance_gain: 0.5           # stance speed per m/s of velocity error
-velocity_integral: 1.0     # 1/s, integral feedback on the velocity error
-integral_limit: 0.2        # m/s, bound on what the integral adds to the stance speed
+raibert_gain: 0.1          # s, touchdown shift per m/s of velocity error
+stance_gain: 0.75          # stance speed per m/s of velocity error
+velocity_integral: 1.5     # 1/s, integral feedback on the velocity error
+integral_limit: 0.3        # m/s, bound on what the integral adds to the stance speed
 attitude_gain: 1.5         # feet rotated against roll/pitch, per rad
-attitude_damping: 0.0      # s
+attitude_damping: 0.01     # s
 gravity_compensation: 0.3  # share of the weight fed forward through J^T F / k_p
 yaw_gain: 0.0              # stance turning per rad/s of yaw-rate error; 1.0 turns it the wrong way
-acceleration: 1.0          # m/s^2, ramp towards the commanded velocity
+acceleration: 1.25         # m/s^2, ramp towards the commanded velocity
 centring_gain: 0.5         # touchdown shifted sideways against the feet's mean lateral drift (1.0: falls at 0.8 m/s)
+# Gain scheduling on the ramped forward command: the gains above up to slow_speed, these from
+# fast_speed on, blended between (the gains above bounce the robot off the ground at 0.8 m/s).
+slow_speed: 0.5            # m/s
+fast_speed: 0.6            # m/s
+fast:
+  stance_gain: 0.5
+  raibert_gain: 0.05
+  velocity_integral: 1.0
+  integral_limit: 0.2
+  attitude_damping: 0.0
+  acceleration: 0.5

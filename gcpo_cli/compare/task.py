@@ -77,22 +77,3 @@ class ForwardSprint(VectorWrapper):
             info["final_obs"] = info["final_obs"][:, self.index]
         reward = (terms["forward_velocity"] + terms["torque"]).astype(np.float32)
         return obs[:, self.index], reward, terminated, truncated, info
-
-
-def discounted_returns(
-    rewards: np.ndarray, terminated: np.ndarray, truncated: np.ndarray, gamma: float
-) -> np.ndarray:
-    """sum_t gamma^t r_t of every episode that starts inside a rollout (T, N) begun from reset;
-    the last, unfinished episode of each environment counts as far as it got."""
-    out = []
-    for k in range(rewards.shape[1]):
-        total, weight = 0.0, 1.0
-        for t in range(rewards.shape[0]):
-            total += weight * float(rewards[t, k])
-            weight *= gamma
-            if terminated[t, k] or truncated[t, k]:
-                out.append(total)
-                total, weight = 0.0, 1.0
-        if weight != 1.0:
-            out.append(total)
-    return np.asarray(out)

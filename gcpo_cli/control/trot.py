@@ -14,23 +14,25 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
   feedback), mapped to joints by analytic IK, and stance legs get a share of the joint offset
   J^T F / k_p that would let the PD actuator carry the robot's weight without sagging;
 - the touchdown points are shifted sideways against the measured mean lateral offset of the
-  four feet from nominal (``centring_gain``), which keeps the pattern under the body sideways.
+  four feet from nominal (``centring_gain``), which keeps the pattern under the body sideways;
+- the feedback gains are scheduled on the ramped forward command (``fast``): one set tracks
+  0.5 m/s tightly, another keeps 0.8 m/s on the ground.
 
-Status: not yet the reference controller the paper's guidance needs. It holds every command
-of the default schedule (forward 0-0.8 m/s, +-0.3 m/s lateral, +-0.5 rad/s yaw) for 10 s without
-a fall, but loses foot contact at speed (0.5 m/s: 0.14 m/s RMS, 3 % of steps on one foot), barely
-moves sideways and barely turns. The measured table, from ``gcpo gen-reference``, is in
-BENCHMARKS.md.
+Measured by ``gcpo gen-reference`` with defaults (BENCHMARKS.md): 0.5 m/s forward tracked to
+0.098 m/s RMS with at least two feet on the ground at every step; every command of the default
+schedule (forward 0-0.8 m/s, +-0.3 m/s lateral, +-0.5 rad/s yaw) held 10 s without a fall. It
+reaches only about half of a lateral command and barely turns (0.03 of 0.5 rad/s).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from gcpo_cli.control.ik import foot_jacobians, leg_ik
 from gcpo_cli.env.layout import obs_slices
+from gcpo_cli.errors import require
 from gcpo_cli.robot import RobotDescription
 from gcpo_cli.robot.kinematics import Geometry, legs
 
@@ -59,7 +61,44 @@ class TrotParams:
     # touchdown shifted sideways against the measured mean lateral offset of all four feet from
     # nominal: without it the feet are left behind in lateral walking and leave the eta region
     centring_gain: float = 0.5
+    # Gain scheduling on the ramped forward command |v_x|: the gains above hold up to
+    # slow_speed, the values in ``fast`` from fast_speed on, linearly blended between. One set
+    # did not serve both: gains that track 0.5 m/s to 0.1 m/s RMS bounce the robot off the
+    # ground (all feet in the air) at 0.8 m/s.
+    fast: dict[str, float] = field(default_factory=dict)
+    slow_speed: float = 0.5  # m/s
+    fast_speed: float = 0.8  # m/s
     name: str = "trot"  # the config group's option name (evaluate tells agents apart by it)
+
+    def __post_init__(self) -> None:
+        unknown = sorted(set(self.fast) - set(SCHEDULED))
+        require(not unknown, "controller.fast", unknown, f"gains among {list(SCHEDULED)}")
+        speeds = [self.slow_speed, self.fast_speed]
+        require(
+            0 <= speeds[0] < speeds[1],
+            "controller.slow_speed/fast_speed",
+            speeds,
+            "0 <= slow < fast",
+        )
+
+    def scheduled(self, speed: np.ndarray) -> dict[str, np.ndarray]:
+        """Each scheduled gain at forward speeds ``speed`` (N,), as (N, 1) columns."""
+        w = np.clip((np.abs(speed) - self.slow_speed) / (self.fast_speed - self.slow_speed), 0, 1)
+        out = {}
+        for key in SCHEDULED:
+            slow = getattr(self, key)
+            out[key] = (slow + w * (float(self.fast.get(key, slow)) - slow))[:, None]
+        return out
+
+
+SCHEDULED = (
+    "stance_gain",
+    "raibert_gain",
+    "velocity_integral",
+    "integral_limit",
+    "attitude_damping",
+    "acceleration",
+)
 
 
 def _rp_matrix(rpy: np.ndarray) -> np.ndarray:
@@ -122,12 +161,13 @@ class TrotController:
         rpy, cmd = obs[:, _S["orientation"]], obs[:, _S["command"]]
         to_level = _rp_matrix(rpy)
         v = np.einsum("nij,nj->ni", to_level, obs[:, _S["linear_velocity"]])[:, :2]
-        step = p.acceleration * dt
+        g = p.scheduled(self.v_ref[:, 0])
+        step = g["acceleration"] * dt
         self.v_ref += np.clip(cmd - self.v_ref, -step, step)
         v_cmd = self.v_ref[:, :2]
         error = self.v_ref - np.column_stack([v, obs[:, _S["angular_velocity"]][:, 2]])
         # integral of the velocity error, bounded so that its share stays within integral_limit
-        bound = p.integral_limit / max(p.velocity_integral, 1e-9)
+        bound = g["integral_limit"] / np.maximum(g["velocity_integral"], 1e-9)
         self.v_int = np.clip(self.v_int + error[:, :2] * dt, -bound, bound)
         yaw_rate = self.v_ref[:, 2] + p.yaw_gain * error[:, 2]
 
@@ -139,13 +179,13 @@ class TrotController:
         self.stance = stance
 
         # stance feet: carried backwards at the commanded speed, plus velocity feedback
-        drift = v_cmd + p.stance_gain * error[:, :2] + p.velocity_integral * self.v_int
+        drift = v_cmd + g["stance_gain"] * error[:, :2] + g["velocity_integral"] * self.v_int
         moved = self.feet[..., :2] - drift[:, None, :] * dt
         moved = _yaw_step(moved, -yaw_rate * dt)
         t_stance = p.period * p.duty
         # swing feet: towards the Raibert touchdown point
         touchdown = _yaw_step(self.nominal_xy[None].repeat(len(obs), 0), yaw_rate * t_stance / 2)
-        touchdown = touchdown + (v * t_stance / 2 + p.raibert_gain * (v - v_cmd))[:, None, :]
+        touchdown = touchdown + (v * t_stance / 2 + g["raibert_gain"] * (v - v_cmd))[:, None, :]
         if p.centring_gain > 0:
             actual = legs(self.geometry, obs[:, _S["joint_position"]]).feet[..., :2]
             drift_y = (actual[..., 1] - self.nominal_xy[:, 1]).mean(axis=1)  # whole pattern
@@ -171,7 +211,7 @@ class TrotController:
         # ground instead would hold any tilt the body has, which a diagonal pair cannot correct.
         omega = obs[:, _S["angular_velocity"]]
         tilt = np.zeros_like(rpy)
-        tilt[:, :2] = -(p.attitude_gain * rpy[:, :2] + p.attitude_damping * omega[:, :2])
+        tilt[:, :2] = -(p.attitude_gain * rpy[:, :2] + g["attitude_damping"] * omega[:, :2])
         feet_base = np.einsum("nji,nkj->nki", _rp_matrix(tilt), self.feet)
         q = leg_ik(self.robot, feet_base)
         if p.gravity_compensation > 0:

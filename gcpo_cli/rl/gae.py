@@ -3,6 +3,8 @@
 Arrays are (T, N, ...) over rollout steps and environments. ``next_values`` holds V(s_{t+1})
 for every step; at a time-limit truncation it must be the value of the final observation of
 the finished episode (bootstrapping), and it is ignored at a termination, whose future is 0.
+``discounted_returns`` gives the average discounted episodic reward that the paper's reward
+curves show.
 """
 
 from __future__ import annotations
@@ -30,3 +32,22 @@ def gae(
         running = delta[t] + gamma * lam * cont[t] * running
         adv[t] = running
     return adv, adv + values
+
+
+def discounted_returns(
+    rewards: np.ndarray, terminated: np.ndarray, truncated: np.ndarray, gamma: float
+) -> np.ndarray:
+    """sum_t gamma^t r_t of every episode that starts inside a rollout (T, N) begun from reset;
+    the last, unfinished episode of each environment counts as far as it got."""
+    out = []
+    for k in range(rewards.shape[1]):
+        total, weight = 0.0, 1.0
+        for t in range(rewards.shape[0]):
+            total += weight * float(rewards[t, k])
+            weight *= gamma
+            if terminated[t, k] or truncated[t, k]:
+                out.append(total)
+                total, weight = 0.0, 1.0
+        if weight != 1.0:
+            out.append(total)
+    return np.asarray(out)

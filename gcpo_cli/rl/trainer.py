@@ -18,6 +18,7 @@ import torch
 
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES
 from gcpo_cli.env.layout import ACTION_DIM
+from gcpo_cli.rl.gae import discounted_returns
 from gcpo_cli.rl.guided import GuidedParams, ReferencePool, guided_update
 from gcpo_cli.rl.policy import ActorCritic
 from gcpo_cli.rl.ppo import PPOParams, backtrack, constraint_surrogate, update
@@ -108,6 +109,8 @@ class Trainer:
         stats = {f"reward_{k}": v / self.n_steps for k, v in sums["reward_terms"].items()}
         stats.update({f"eta_{k}": float(c) for k, c in zip(ETA_NAMES, sums["eta"], strict=True)})
         stats["reward_mean"] = float(r.rewards.mean())
+        returns = discounted_returns(r.rewards, r.terminated, r.truncated, self.ppo.gamma)
+        stats["discounted_return"] = float(returns.mean())  # per episode begun in the rollout
         stats["terminations"] = float(r.terminated.sum())
         running = [k for k in length.tolist() if k > 0]  # unfinished, as far as they got
         stats["episode_length"] = float(np.mean(ended_lengths + running))

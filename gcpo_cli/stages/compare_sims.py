@@ -29,7 +29,7 @@ from rich.progress import Progress
 
 from gcpo_cli.compare import report
 from gcpo_cli.compare.gait import gait_summary, run_policy
-from gcpo_cli.compare.task import ForwardSprint, discounted_returns, state_names
+from gcpo_cli.compare.task import ForwardSprint, state_names
 from gcpo_cli.config import config_dir, group_option
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.errors import GcpoError, require
@@ -100,23 +100,18 @@ def _train(cfg: DictConfig, v: dict, out: Path, advance) -> dict:
     env_cfg = env_config(v["config"])
     env = ForwardSprint(make_vector_env(int(c.num_envs), v["config"], workers=int(c.workers)))
     trainer = make_trainer(cfg, env, env_cfg, int(c.n_steps))
-    gamma = float(cfg.algo.ppo.gamma)
     rows, trained_s = [], 0.0
     try:
         for _ in range(int(c.iterations)):
             tick = time.perf_counter()
             stats = trainer.policy_optimization("ppo")
             trained_s += time.perf_counter() - tick
-            r = trainer.rollout
-            returns = discounted_returns(r.rewards, r.terminated, r.truncated, gamma)
             rows.append(
                 {
                     "iteration": trainer.iteration,
                     "env_steps": trainer.env_steps,
                     "train_s": trained_s,
                     "steps_per_s": trainer.env_steps / trained_s,
-                    "discounted_return": float(returns.mean()),
-                    "episodes": len(returns),
                     **{k: v for k, v in stats.items() if not k.startswith("tracking_rms")},
                 }
             )
@@ -192,7 +187,7 @@ def run(cfg: DictConfig) -> None:
     write_json(
         out / "summary.json",
         {
-            "stage": "compare_sims",
+            "stage": "compare-sims",
             "seed": cfg.seed,
             "samples_per_iteration": int(c.num_envs) * int(c.n_steps),
             "paper_training_time_s": report.PAPER_TRAINING_TIME_S,

@@ -4,7 +4,8 @@ The network is compared with the ideal PD model on the same held-out time blocks
 to ``summary.json`` and the sidecar. Outputs: ``data/actuator/<name>.parquet`` (collected data,
 in the documented log format), ``<name>.pt`` (weights, normaliser and architecture, for
 ``torch.load(weights_only=True)``), ``<name>.torchscript.pt`` and ``<name>.json``; in the run
-directory ``summary.json`` and ``torque_fit.png``.
+directory ``summary.json``, ``validation.parquet`` (the held-out rows: measured, network and
+ideal-PD torque, for ``gcpo plot actuator``) and ``torque_fit.png``.
 """
 
 from __future__ import annotations
@@ -25,8 +26,10 @@ from gcpo_cli.actuator.network import save
 from gcpo_cli.control.trot import TrotParams
 from gcpo_cli.env.factory import env_config
 from gcpo_cli.errors import require
+from gcpo_cli.plot.actuator import VALIDATION, torque_fit, validation_frame
+from gcpo_cli.plot.figure import save as save_figure
 from gcpo_cli.robot import JOINT_NAMES
-from gcpo_cli.runs import run_dir, save_config, seed_everything, write_json
+from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
 from gcpo_cli.stage import resolved
 
 
@@ -175,7 +178,12 @@ def run(cfg: DictConfig) -> None:
         result.net, weights, spacing, {"seed": int(cfg.seed), "data": source, "kp": float(b.kp)}
     )
     write_json(weights.with_suffix(".json"), {**info, "config": plain, "run_dir": str(out)})
-    _plot(out / "torque_fit.png", rows, val, net_pred, ideal, dt)
+    held_out = validation_frame(
+        rows.joint[val], rows.block[val], rows.step[val], rows.y[val], net_pred[val], ideal[val]
+    )
+    atomic_write(out / VALIDATION, lambda p: held_out.to_parquet(p, index=False))
+    fig, numbers = torque_fit(held_out, dt)
+    save_figure(fig, out, "torque_fit", "png", {"kind": "actuator", "run": str(out), **numbers})
     save_config(cfg, out)
     write_json(
         out / "summary.json",
@@ -198,42 +206,3 @@ def _table(scores: dict) -> Table:
     for name, s in scores.items():
         table.add_row(name, f"{s['val']:.3f}", f"{s['train']:.3f}")
     return table
-
-
-def _plot(path: Path, rows, val, net_pred, ideal, dt) -> None:
-    """Measured, network and ideal-PD torque over the busiest validation block of one knee, and
-    predicted vs measured over all validation rows."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from gcpo_cli.runs import atomic_write
-
-    knee = JOINT_NAMES.index("LF_KFE")
-    pick = val & (rows.joint == knee)
-    blocks = np.unique(rows.block[pick])
-    busiest = max(blocks, key=lambda b: np.std(rows.y[pick & (rows.block == b)]))
-    sel = pick & (rows.block == busiest)
-    t = (rows.step[sel] - rows.step[sel][0]) * dt
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4), gridspec_kw={"width_ratios": [2, 1]})
-    ax.plot(t, rows.y[sel], "k", lw=1.5, label="measured")
-    ax.plot(t, net_pred[sel], "C0", lw=1, label="actuator network")
-    ax.plot(t, ideal[sel], "C3--", lw=1, label="ideal PD")
-    ax.set(xlabel="time in validation block (s)", ylabel="LF_KFE torque (Nm)")
-    ax.legend()
-    every = max(1, int(val.sum()) // 5000)
-    idx = np.flatnonzero(val)[::every]
-    bx.scatter(rows.y[idx], ideal[idx], s=2, c="C3", alpha=0.3, label="ideal PD")
-    bx.scatter(rows.y[idx], net_pred[idx], s=2, c="C0", alpha=0.3, label="network")
-    lim = np.abs(rows.y[idx]).max()
-    bx.plot([-lim, lim], [-lim, lim], "k", lw=0.5)
-    bx.set(
-        xlabel="measured torque (Nm)",
-        ylabel="predicted torque (Nm)",
-        title="all joints, validation",
-    )
-    bx.legend(markerscale=4)
-    fig.tight_layout()
-    atomic_write(path, lambda p: fig.savefig(p, format="png", dpi=120))
-    plt.close(fig)
