@@ -49,24 +49,16 @@ def torque_fit(frame: pd.DataFrame, dt: float, title: str = ""):
         ax.set(xlabel="time in held-out block (s)", ylabel="LF_KFE torque (N m)", title=title)
         ax.legend()
         shown = frame.iloc[:: max(1, len(frame) // 5000)]
-        bx.scatter(
-            shown["measured_nm"],
-            shown["ideal_pd_nm"],
-            s=2,
-            c="C3",
-            alpha=0.3,
-            label="ideal PD",
-            rasterized=True,
-        )
-        bx.scatter(
-            shown["measured_nm"],
-            shown["network_nm"],
-            s=2,
-            c="C0",
-            alpha=0.3,
-            label="network",
-            rasterized=True,
-        )
+        for column, c, name in (("ideal_pd_nm", "C3", "ideal PD"), ("network_nm", "C0", "network")):
+            bx.scatter(
+                shown["measured_nm"],
+                shown[column],
+                s=2,
+                c=c,
+                alpha=0.3,
+                label=name,
+                rasterized=True,
+            )
         lim = float(np.abs(shown["measured_nm"]).max())
         bx.plot([-lim, lim], [-lim, lim], "k", lw=0.5)
         bx.set(

@@ -40,6 +40,13 @@ def _panels():
     return fig, axes
 
 
+def _finish(fig, axes, label: str, n_runs: int, title: str) -> None:
+    for ax in axes[:, 0]:
+        ax.set_ylabel(label)
+    fig.legend(loc="upper center", ncol=n_runs, bbox_to_anchor=(0.5, 1.02))
+    fig.suptitle(title, y=1.06)
+
+
 def _axis(axes, k: int):
     return axes[k % 3, k // 3]
 
@@ -109,11 +116,12 @@ def kde(runs: list[Path], out: Path, fmt: str, scenario: str, seed: int = 0) -> 
             for k in range(12):
                 _axis(axes, k).axhline(limit, color="k", lw=0.5, ls=":")
                 _axis(axes, k).axhline(-limit, color="k", lw=0.5, ls=":")
-            for ax in axes[:, 0]:
-                ax.set_ylabel(label)
-            fig.legend(loc="upper center", ncol=len(data), bbox_to_anchor=(0.5, 1.02))
-            fig.suptitle(
-                f"KDE of {label} against forward velocity (Scott's rule; dotted: κ limit)", y=1.06
+            _finish(
+                fig,
+                axes,
+                label,
+                len(data),
+                f"KDE of {label} vs forward velocity (Scott's rule; dotted: κ limit)",
             )
             written += save(fig, out, f"kde_{quantity}", fmt, meta)
     return written
@@ -153,22 +161,23 @@ def scatter(runs: list[Path], out: Path, fmt: str, scenario: str, seed: int = 0)
                     )
                     ax.text(
                         0.02,
-                        0.97 - 0.09 * index,
+                        0.04 + 0.09 * index,
                         f"{share:.3g} % > {limit:g}",
                         transform=ax.transAxes,
                         color=c,
                         fontsize=7,
-                        va="top",
+                        va="bottom",
                     )
                     ax.axhline(limit, color="k", lw=0.6, ls="--")
                     ax.axhline(-limit, color="k", lw=0.6, ls="--")
                 axes[0, 0].scatter([], [], s=8, color=c, label=agent.label)
                 meta["runs"].append(entry)
-            for ax in axes[:, 0]:
-                ax.set_ylabel(label)
-            fig.legend(loc="upper center", ncol=len(data), bbox_to_anchor=(0.5, 1.02))
-            fig.suptitle(
-                f"{label} against forward velocity (dashed: hard-constraint limit)", y=1.06
+            _finish(
+                fig,
+                axes,
+                label,
+                len(data),
+                f"{label} vs forward velocity (dashed: hard-constraint limit)",
             )
             written += save(fig, out, f"scatter_{quantity}", fmt, meta)
     return written
