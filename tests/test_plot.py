@@ -78,19 +78,20 @@ def evaluate_run(root: Path, steps: int = 600) -> Path:
 
 
 def train_runs(root: Path) -> list[Path]:
-    """Two seeds of one config (a sweep) and one other algorithm."""
+    """Two seeds of one config (a sweep), another algorithm, and the first with another lr."""
     runs = []
-    for name, algo, seed, scale in (
-        ("0", "gcpo", 0, 1.0),
-        ("1", "gcpo", 1, 2.0),
-        ("2", "ppo", 0, 0.5),
+    for name, algo, seed, scale, lr in (
+        ("0", "gcpo", 0, 1.0, 3e-4),
+        ("1", "gcpo", 1, 2.0, 3e-4),
+        ("2", "ppo", 0, 0.5, 3e-4),
+        ("3", "gcpo", 0, 3.0, 1e-3),
     ):
         run = root / "train" / name
         _config(
             run,
             {
                 "stage": "train",
-                "algo": {"name": algo},
+                "algo": {"name": algo, "lr": lr},
                 "sim": {"backend": "pybullet"},
                 "seed": seed,
             },
@@ -212,7 +213,8 @@ def test_curves_average_a_seed_sweep(rendered):
     sweep = next(s for s in series if s["label"] == "gcpo (pybullet), 2 seeds")
     np.testing.assert_allclose(sweep["mean"], [1.5, 3.0, 4.5, 6.0, 7.5])
     np.testing.assert_allclose(sweep["std"], [0.5, 1.0, 1.5, 2.0, 2.5])
-    assert [s["label"] for s in series][1] == "ppo (pybullet, seed 0)"
+    labels = [s["label"] for s in series]
+    assert labels[1:] == ["ppo (pybullet, seed 0)", "gcpo (pybullet, seed 0)"]  # lr differs
 
 
 @pytest.mark.parametrize(

@@ -35,11 +35,20 @@ def _metrics(run: Path, y: str) -> tuple[pd.DataFrame, dict]:
 def curves(runs: list[Path], out: Path, fmt: str, y: str = "discounted_return") -> list[Path]:
     """``y`` against environment steps; runs differing only in their seed (a multirun sweep)
     become one mean line with a band of +-1 standard deviation over the seeds."""
-    groups: dict[str, list[tuple[Path, pd.DataFrame]]] = {}
+    by_config: dict[str, list[tuple[Path, pd.DataFrame]]] = {}
+    names: dict[str, str] = {}
     for run in runs:
         frame, cfg = _metrics(run, y)
-        key = f"{cfg['algo']['name']} ({cfg['sim']['backend']})"
-        groups.setdefault(key, []).append((run, frame))
+        rest = json.dumps(
+            {k: v for k, v in cfg.items() if k != "seed"}, sort_keys=True, default=str
+        )
+        by_config.setdefault(rest, []).append((run, frame))
+        names[rest] = f"{cfg['algo']['name']} ({cfg['sim']['backend']})"
+    groups, taken = {}, {}
+    for rest, members in by_config.items():  # same algorithm and simulator, other settings
+        taken[names[rest]] = taken.get(names[rest], 0) + 1
+        suffix = "" if taken[names[rest]] == 1 else f" #{taken[names[rest]]}"
+        groups[names[rest] + suffix] = members
     meta = {"kind": "curves", "y": y, "series": []}
     with styled():
         import matplotlib.pyplot as plt
