@@ -11,7 +11,8 @@ defaults:
   - override randomization: paper
 
 stage: train
-resume: null                        # a train run directory: continue from its checkpoints/last.pt
+resume: null                        # a train run directory: continue from its checkpoints/last.pt;
+                                    # own: this job's run directory if it holds one (SLURM requeue)
 train:
   num_envs: 64
   workers: 2                        # processes stepping the environments (use every core)

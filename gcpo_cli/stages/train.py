@@ -4,7 +4,9 @@ The run directory gets ``metrics.csv`` (one row per plan step: guided update or 
 iteration), ``checkpoints/last.pt`` every ``train.checkpoint_every`` policy iterations and at the
 end, ``checkpoints/best.pt`` (highest mean reward per step), ``summary.json``, and with
 ``train.export=true`` the TorchScript and ONNX policy. Ctrl-C saves ``last.pt`` at the last
-finished step and exits with code 130; ``resume=<run dir>`` continues from it exactly.
+finished step and exits with code 130; ``resume=<run dir>`` continues from it exactly, into a new
+run directory; ``resume=own`` continues in the job's own run directory when it already holds a
+checkpoint (what a requeued SLURM job of a sweep needs) and starts afresh otherwise.
 """
 
 from __future__ import annotations
@@ -39,6 +41,21 @@ class TrainingStopped(Exception):
     """A NaN/Inf: training stops, the last good checkpoint stays."""
 
 
+OWN = "own"  # resume=own: continue in this job's own run directory if it holds a checkpoint
+
+
+def _own(cfg: DictConfig, out: Path | None) -> DictConfig:
+    """``resume=own`` made concrete: this run directory when it already holds
+    ``checkpoints/last.pt`` (a SLURM job requeued after pre-emption), else a fresh start.
+    Before Hydra has made the run directory (``out`` None) it validates as a fresh start."""
+    if cfg.resume != OWN:
+        return cfg
+    cfg = copy.deepcopy(cfg)
+    mine = out is not None and (out / "checkpoints" / "last.pt").is_file()
+    cfg.resume = str(out) if mine else None
+    return cfg
+
+
 def _config(cfg: DictConfig) -> DictConfig:
     """The run's config: the checkpoint's own when resuming (so the run continues unchanged)."""
     if cfg.resume is None:
@@ -50,6 +67,7 @@ def _config(cfg: DictConfig) -> DictConfig:
 
 
 def validate(cfg: DictConfig) -> None:
+    cfg = _own(cfg, None)
     if cfg.resume is not None:
         require(Path(str(cfg.resume)).is_dir(), "resume", cfg.resume, "a train run directory")
     cfg = _config(cfg)
@@ -129,13 +147,13 @@ def _check_finite(trainer: Trainer, row: dict, index: int) -> None:
 
 
 def run(cfg: DictConfig) -> None:
-    cfg = _config(cfg)
+    out = run_dir()
+    cfg = _config(_own(cfg, out))
     seed_everything(cfg.seed)
     torch.set_num_threads(int(cfg.train.torch_threads))
     plain = resolved(cfg)
     env_cfg = env_config(plain)
     t = cfg.train
-    out = run_dir()
     save_config(cfg, out)
     env = make_vector_env(int(t.num_envs), plain, workers=int(t.workers))
     trainer = make_trainer(cfg, env, env_cfg, int(t.n_steps))

@@ -1,0 +1,77 @@
+"""Seeds as Hydra multiruns on real launchers: joblib (local processes) and submitit_local (the
+SLURM launcher's code path, run locally); and a job that restarts in its own run directory."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from test_cli import gcpo
+
+TRAIN = ("train", "debug=smoke", "algo=ppo", "actuator=pd", "train.checkpoint_every=1")
+
+
+def sweep_runs(cwd: Path) -> dict[int, Path]:
+    found = (cwd / "outputs" / "train" / "multirun").glob("*/*/*/summary.json")
+    return {json.loads(p.read_text())["seed"]: p.parent for p in found}
+
+
+def metrics(run: Path) -> pd.DataFrame:
+    timings = ["wall_s", "steps_per_s", "collect_s", "update_s"]
+    return pd.read_csv(run / "metrics.csv").drop(columns=timings)
+
+
+@pytest.mark.parametrize(
+    "launcher",
+    [("hydra/launcher=joblib", "hydra.launcher.n_jobs=2"), ("hydra/launcher=submitit_local",)],
+)
+def test_two_seed_sweep_on_a_launcher(tmp_path, launcher):
+    res = gcpo(TRAIN[0], "-m", *TRAIN[1:], "seed=1,2", *launcher, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    runs = sweep_runs(tmp_path)
+    assert sorted(runs) == [1, 2]
+    for seed, run in runs.items():
+        assert f"seed: {seed}" in (run / "resolved_config.yaml").read_text()
+        assert (run / "checkpoints" / "last.pt").is_file()
+    first, second = (metrics(runs[s]) for s in (1, 2))
+    assert len(first) == len(second) > 0
+    assert not first["reward_mean"].equals(second["reward_mean"])  # the seeds really differ
+
+
+def test_resume_own_continues_in_the_same_run_directory(tmp_path):
+    """What a requeued SLURM job does: the same command in the same run directory."""
+    full = tmp_path / "full"
+    res = gcpo(*TRAIN, "seed=4", f"hydra.run.dir={full}", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    job = tmp_path / "job"
+    args = [*TRAIN, "seed=4", "resume=own", f"hydra.run.dir={job}"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gcpo_cli", *args],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    for line in proc.stdout:
+        if line.startswith("[3/"):
+            proc.send_signal(signal.SIGINT)  # pre-empted
+            break
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    cut = len(pd.read_csv(job / "metrics.csv"))
+    assert cut < len(pd.read_csv(full / "metrics.csv"))
+    res = gcpo(*args, cwd=tmp_path)  # requeued
+    assert res.returncode == 0, res.stderr
+    pd.testing.assert_frame_equal(metrics(job), metrics(full))
+    assert f"resume: {job}" in (job / "resolved_config.yaml").read_text()
+
+
+def test_slurm_launcher_config_composes(tmp_path):
+    res = gcpo("env-info", "hydra/launcher=slurm", "--cfg", "hydra", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "SlurmLauncher" in res.stdout and "max_num_timeout: 3" in res.stdout
