@@ -28,7 +28,7 @@ def lint(session: nox.Session) -> None:
 def demo(session: nox.Session) -> None:
     """The pipeline so far, shrunk: env layout, a standing rollout, reference generation, an
     actuator network, a short GCPO run (all three phases), its exported policy and its
-    evaluation beside the trot controller, and the simulator comparison."""
+    evaluation beside the trot controller, the simulator comparison, and figures of them."""
     session.install("-e", ".")
     session.run("gcpo", "env-info")
     session.run(
@@ -64,6 +64,13 @@ def demo(session: nox.Session) -> None:
     session.run(  # PyBullet vs MuJoCo on the ideal PD and the drive model, shrunk
         "gcpo", "compare-sims", "debug=smoke", "hydra.run.dir=outputs/demo/compare_sims"
     )
+    for kind, run in (  # the paper's figure types from the runs above, into outputs/demo/plots
+        ("curves", "outputs/demo/train"),
+        ("tracking", "outputs/demo/evaluate"),
+        ("scatter", "outputs/demo/evaluate"),
+        ("sims", "outputs/demo/compare_sims"),
+    ):
+        session.run("gcpo", "plot", kind, run, "--out", "outputs/demo/plots")
 
 
 @nox.session(python=PYTHON)

@@ -16,8 +16,8 @@ from test_cli import gcpo
 TRAIN = ("train", "debug=smoke", "algo=ppo", "actuator=pd", "train.checkpoint_every=1")
 
 
-def sweep_runs(cwd: Path) -> dict[int, Path]:
-    found = (cwd / "outputs" / "train" / "multirun").glob("*/*/*/summary.json")
+def sweep_runs(cwd: Path, stage: str) -> dict[int, Path]:
+    found = (cwd / "outputs" / stage / "multirun").glob("*/*/*/summary.json")
     return {json.loads(p.read_text())["seed"]: p.parent for p in found}
 
 
@@ -31,16 +31,17 @@ def metrics(run: Path) -> pd.DataFrame:
     [("hydra/launcher=joblib", "hydra.launcher.n_jobs=2"), ("hydra/launcher=submitit_local",)],
 )
 def test_two_seed_sweep_on_a_launcher(tmp_path, launcher):
-    res = gcpo(TRAIN[0], "-m", *TRAIN[1:], "seed=1,2", *launcher, cwd=tmp_path)
+    """A shrunk rollout per seed (randomisation on, so the seeds show in the traces)."""
+    args = ("-m", "debug=smoke", "randomization=paper", "seed=1,2", *launcher)
+    res = gcpo("rollout", *args, cwd=tmp_path)
     assert res.returncode == 0, res.stderr
-    runs = sweep_runs(tmp_path)
+    runs = sweep_runs(tmp_path, "rollout")
     assert sorted(runs) == [1, 2]
     for seed, run in runs.items():
         assert f"seed: {seed}" in (run / "resolved_config.yaml").read_text()
-        assert (run / "checkpoints" / "last.pt").is_file()
-    first, second = (metrics(runs[s]) for s in (1, 2))
+    first, second = (pd.read_parquet(runs[s] / "trace.parquet") for s in (1, 2))
     assert len(first) == len(second) > 0
-    assert not first["reward_mean"].equals(second["reward_mean"])  # the seeds really differ
+    assert not first["base_height"].equals(second["base_height"])  # the seeds really differ
 
 
 def test_resume_own_continues_in_the_same_run_directory(tmp_path):
