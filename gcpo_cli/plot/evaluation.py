@@ -66,7 +66,8 @@ def tracking(runs: list[Path], out: Path, fmt: str, scenario: str = "tracking") 
         twist[-1].set_xlabel("time (s)")
         twist[0].legend(ncol=len(agents) + 1, loc="lower left", bbox_to_anchor=(0, 1.02))
         bars.set(
-            xlabel="command (forward m/s, lateral m/s, yaw rad/s)", ylabel="RMS tracking error"
+            xlabel="command (forward m/s, lateral m/s, yaw rad/s)",
+            ylabel="RMS tracking error (m/s; yaw: rad/s)",
         )
         return save(fig, out, "tracking", fmt, meta)
 
