@@ -39,15 +39,12 @@ def discounted_returns(
 ) -> np.ndarray:
     """sum_t gamma^t r_t of every episode that starts inside a rollout (T, N) begun from reset;
     the last, unfinished episode of each environment counts as far as it got."""
-    out = []
-    for k in range(rewards.shape[1]):
-        total, weight = 0.0, 1.0
-        for t in range(rewards.shape[0]):
-            total += weight * float(rewards[t, k])
-            weight *= gamma
-            if terminated[t, k] or truncated[t, k]:
-                out.append(total)
-                total, weight = 0.0, 1.0
-        if weight != 1.0:
-            out.append(total)
-    return np.asarray(out)
+    total, weight = np.zeros(rewards.shape[1]), np.ones(rewards.shape[1])
+    ended = []
+    for t in range(len(rewards)):  # over time; the environments as one array
+        total += weight * rewards[t]
+        weight *= gamma
+        done = terminated[t] | truncated[t]
+        ended += total[done].tolist()
+        total[done], weight[done] = 0.0, 1.0
+    return np.asarray(ended + total[weight != 1.0].tolist())
