@@ -112,7 +112,7 @@ def _train(cfg: DictConfig, v: dict, out: Path, advance) -> dict:
                     "env_steps": trainer.env_steps,
                     "train_s": trained_s,
                     "steps_per_s": trainer.env_steps / trained_s,
-                    **{k: v for k, v in stats.items() if not k.startswith("tracking_rms")},
+                    **{key: x for key, x in stats.items() if not key.startswith("tracking_rms")},
                 }
             )
             atomic_write(out / "metrics.csv", lambda p: pd.DataFrame(rows).to_csv(p, index=False))
