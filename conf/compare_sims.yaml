@@ -16,6 +16,7 @@ compare:
   sims: [pybullet, mujoco]          # options of conf/sim/
   actuators: [pd, sea, net, sea_feedforward, sea_damping]   # options of conf/actuator/
   sims_table_actuator: net          # the simulator table compares the sims with this actuator
+  net_path: null                    # the network the 'net' runs use (null: conf/actuator/net.yaml's)
   num_envs: 12                      # the paper's 12 parallel environments
   workers: 2
   n_steps: 6400                     # per environment per iteration: 12 x 6400 = 76.8 k samples

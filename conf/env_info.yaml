@@ -2,6 +2,7 @@
 defaults:
   - base
   - _self_
+  - experiment: null
   - debug: null
 
 stage: env-info

@@ -6,6 +6,7 @@ defaults:
   - controller: policy        # the checkpoint's policy; controller=trot for the baseline
   - scenario: tracking        # one of conf/scenario/, or all
   - _self_
+  - experiment: null
   - debug: null
   - override actuator: net    # the drives the policy was trained on
   - override constraints: paper

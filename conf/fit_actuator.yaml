@@ -4,6 +4,7 @@ defaults:
   - base
   - controller: trot          # the trot scenario of the collection
   - _self_
+  - experiment: null
   - debug: null
   - override actuator: sea    # the drive that produces the data
 
@@ -11,7 +12,7 @@ stage: fit-actuator
 constraints:
   eta: {enabled: false}       # collection: only real falls end a stretch of data
 fit_actuator:
-  name: anydrive              # data/actuator/<name>.parquet, .pt, .torchscript.pt, .json
+  name: anydrive              # data/actuator/<name>.parquet, .pt, .torchscript.pt, .json; auto: anydrive-<digest>
   logs: null                  # a real drive log (CSV or parquet, format in README) instead of collecting
   log_rate_hz: null           # its sample rate; null: read from time_s
   collect:                    # gcpo_cli/actuator/collect.py, fields of CollectParams

@@ -4,11 +4,12 @@ defaults:
   - base
   - controller: trot
   - _self_
+  - experiment: null
   - debug: null
 
 stage: gen-reference
 gen_reference:
-  name: trot                 # data/reference/<name>.parquet (+ .json)
+  name: trot                 # data/reference/<name>.parquet (+ .json); auto: trot-<config digest>
   num_envs: 4
   workers: 1
   settle_s: 1.0              # excluded from the "settled" statistics at the start of a segment

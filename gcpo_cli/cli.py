@@ -109,6 +109,30 @@ def compare_sims(ctx: typer.Context) -> None:
     run_stage("compare_sims", "gcpo compare-sims", stage.run, stage.validate, list(ctx.args))
 
 
+@app.command("reproduce", context_settings=_HYDRA_ARGS)
+def reproduce(
+    ctx: typer.Context,
+    name: Annotated[str, typer.Argument(help="an experiment of conf/experiment/ with a plan")],
+    smoke: Annotated[
+        bool, typer.Option(help="add debug=smoke to every step: the whole plan in minutes")
+    ] = False,
+    store: Annotated[
+        Path, typer.Option(help="where steps run, one directory per config digest")
+    ] = Path("outputs/reproduce"),
+    dry_run: Annotated[bool, typer.Option(help="print each step's command; run nothing")] = False,
+) -> None:
+    """Run a paper experiment's stages in order (reusing any already run with the same config),
+    then its plots and report.md. Extra overrides (seed=1) go to every step."""
+    from gcpo_cli.errors import GcpoError
+    from gcpo_cli.reproduce.driver import reproduce as run_plan
+    from gcpo_cli.stage import fail
+
+    try:
+        run_plan(name, store, smoke, tuple(ctx.args), dry_run)
+    except GcpoError as exc:
+        fail(str(exc))
+
+
 @app.command("plot")
 def plot(
     kind: Annotated[

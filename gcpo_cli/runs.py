@@ -62,6 +62,24 @@ def jsonable(value: Any) -> Any:
     raise TypeError(f"not JSON serialisable: {type(value).__name__}")
 
 
+def config_digest(cfg: DictConfig, exclude: tuple[str, ...] = ()) -> str:
+    """12 hex digits of the SHA-256 of the resolved config (Hydra's own node and ``exclude``
+    left out): the same settings give the same name on any machine, different ones never do."""
+    import hashlib
+
+    plain = OmegaConf.to_container(cfg, resolve=True)
+    for key in ("hydra", *exclude):
+        plain.pop(key, None)
+    text = json.dumps(plain, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def data_name(cfg: DictConfig, name: str, stem: str) -> str:
+    """The file stem a stage writes in ``data/``: ``name``, or for ``auto`` ``<stem>-<digest>``
+    (content-addressed), so that parallel jobs with different configs never share a file."""
+    return f"{stem}-{config_digest(cfg, exclude=('reproduce',))}" if name == "auto" else name
+
+
 def save_config(cfg: DictConfig, out: Path) -> None:
     """The fully resolved config (seed included) beside the stage's outputs."""
     text = OmegaConf.to_yaml(cfg, resolve=True)

@@ -64,6 +64,10 @@ def variants(cfg: DictConfig) -> list[dict]:
     """One plain config per simulator x actuator model: the run's config with both swapped."""
     base = resolved(cfg)
     sims, actuators = _options(cfg, "sims", "sim"), _options(cfg, "actuators", "actuator")
+    if cfg.compare.net_path is not None:  # a fitted network other than conf/actuator/net's
+        for act in actuators.values():
+            if act["type"] == "net":
+                act["path"] = str(cfg.compare.net_path)
     return [
         {"sim": s, "actuator": a, "config": {**base, "sim": sim, "actuator": act}}
         for s, sim in sims.items()

@@ -29,7 +29,14 @@ from gcpo_cli.errors import require
 from gcpo_cli.plot.actuator import VALIDATION, torque_fit, validation_frame
 from gcpo_cli.plot.figure import save as save_figure
 from gcpo_cli.robot import JOINT_NAMES
-from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
+from gcpo_cli.runs import (
+    atomic_write,
+    data_name,
+    run_dir,
+    save_config,
+    seed_everything,
+    write_json,
+)
 from gcpo_cli.stage import resolved
 
 
@@ -102,12 +109,13 @@ def run(cfg: DictConfig) -> None:
     dt = env_cfg.control_dt
     tty = sys.stderr.isatty()
     data_dir = Path("data") / "actuator"
+    name = data_name(cfg, f.name, "anydrive")
     start = time.perf_counter()
     if f.logs is None:
         segments = collect(
             env_cfg, _collect_params(cfg), int(cfg.seed), TrotParams(**cfg.controller), tty
         )
-        source = str(data_dir / f"{f.name}.parquet")
+        source = str(data_dir / f"{name}.parquet")
     else:
         segments = read_log(f.logs, dt, f.log_rate_hz)
         source = str(f.logs)
@@ -155,7 +163,7 @@ def run(cfg: DictConfig) -> None:
 
     out = run_dir()
     if f.logs is None:
-        write_log(data_dir / f"{f.name}.parquet", segments, dt)
+        write_log(data_dir / f"{name}.parquet", segments, dt)
     info = {
         "stage": "fit-actuator",
         "seed": cfg.seed,
@@ -173,7 +181,7 @@ def run(cfg: DictConfig) -> None:
         "baseline": dict(b),
         "network": {"hidden": list(f.network.hidden), "spacing": spacing},
     }
-    weights = data_dir / f"{f.name}.pt"
+    weights = data_dir / f"{name}.pt"
     ts_path = save(
         result.net, weights, spacing, {"seed": int(cfg.seed), "data": source, "kp": float(b.kp)}
     )

@@ -26,7 +26,7 @@ from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names, obs_slices
 from gcpo_cli.errors import require
 from gcpo_cli.reference.dataset import ACTION_COLUMNS, META_COLUMNS, write_dataset
-from gcpo_cli.runs import run_dir, save_config, seed_everything, write_json
+from gcpo_cli.runs import data_name, run_dir, save_config, seed_everything, write_json
 from gcpo_cli.stage import require_batch, resolved
 
 _CMD = obs_slices()["command"]
@@ -145,7 +145,7 @@ def run(cfg: DictConfig) -> None:
         log, segments, int(round(g.settle_s / dt)), fell, dt, env_cfg.constraints.eta_grace_steps
     )
     out = run_dir()
-    path = Path("data") / "reference" / f"{g.name}.parquet"
+    path = Path("data") / "reference" / f"{data_name(cfg, g.name, 'trot')}.parquet"
     sidecar = {
         "stage": "gen-reference",
         "seed": cfg.seed,
