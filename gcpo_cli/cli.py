@@ -130,7 +130,7 @@ def reproduce(
     try:
         run_plan(name, store, smoke, tuple(ctx.args), dry_run)
     except GcpoError as exc:
-        fail(str(exc))
+        fail(str(exc), exc.exit_code)
 
 
 @app.command("plot")
@@ -155,7 +155,7 @@ def plot(
     try:
         paths = render(kind, run_dirs, target, format, y, scenario)
     except GcpoError as exc:
-        fail(str(exc))
+        fail(str(exc), exc.exit_code)
     for path in paths:
         typer.echo(f"wrote {path}")
 
@@ -178,7 +178,7 @@ def export(
     try:
         paths = export_policy(checkpoint, target)
     except GcpoError as exc:
-        fail(str(exc))
+        fail(str(exc), exc.exit_code)
     for path in paths:
         typer.echo(f"wrote {path}")
 

@@ -23,3 +23,17 @@ def require(condition: bool, key: str, value: object, expected: str) -> None:
     """Raise a :class:`ConfigError` unless ``condition`` holds."""
     if not condition:
         raise ConfigError(key, value, expected)
+
+
+class RunFailure(GcpoError):
+    """Not bad input but a failure while running (a dead worker, a full disk): one line, code 1."""
+
+    exit_code = 1
+
+
+class OutputError(RunFailure):
+    """A file could not be written; the file it would have replaced is left as it was."""
+
+    def __init__(self, path: object, exc: OSError) -> None:
+        reason = exc.strerror or type(exc).__name__
+        super().__init__(f"could not write {path}: {reason} (the previous file, if any, is intact)")

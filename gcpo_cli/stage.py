@@ -21,10 +21,11 @@ Task = Callable[[DictConfig], None]
 Validator = Callable[[DictConfig], None]
 
 
-def fail(message: str) -> None:
-    """The one-line error and exit code 2 that every kind of bad input gets."""
+def fail(message: str, code: int = GcpoError.exit_code) -> None:
+    """The one-line error and exit code (2: bad input) that every failure the user can act on
+    gets."""
     print(f"gcpo: error: {message}", file=sys.stderr)
-    raise SystemExit(GcpoError.exit_code)
+    raise SystemExit(code)
 
 
 def _sweep_points(overrides: list[str]) -> list[list[str]]:
@@ -92,6 +93,28 @@ def compose_checked(config_name: str, argv: list[str]) -> list[DictConfig]:
     return []
 
 
+_DATA_NAMES = ("gen_reference.name", "fit_actuator.name")  # keys that name a file in data/
+
+
+def check_shared_data(configs: list[DictConfig]) -> None:
+    """Jobs of one sweep must not write one file in ``data/`` with different contents."""
+    from gcpo_cli.runs import config_digest
+
+    for key in _DATA_NAMES:
+        digests: dict[str, set[str]] = {}
+        for cfg in configs:
+            name = OmegaConf.select(cfg, key)
+            if name is not None and name != "auto":
+                digests.setdefault(str(name), set()).add(config_digest(cfg))
+        for name, found in digests.items():
+            if len(found) > 1:
+                raise GcpoError(
+                    f"config key '{key}' = '{name}': jobs of this sweep with different configs "
+                    f"would all write it; expected {key}=auto (one content-addressed file per "
+                    "config) or a name that differs per job"
+                )
+
+
 def run_stage(
     config_name: str, prog: str, task: Task, validate: Validator, argv: list[str]
 ) -> None:
@@ -99,10 +122,12 @@ def run_stage(
     import hydra
 
     try:
-        for cfg in compose_checked(config_name, argv):
+        configs = compose_checked(config_name, argv)
+        for cfg in configs:
             validate(cfg)
+        check_shared_data(configs)
     except GcpoError as exc:
-        fail(str(exc))
+        fail(str(exc), exc.exit_code)
 
     @hydra.main(config_path=str(config_dir()), config_name=config_name, version_base="1.3")
     def _app(job_cfg: DictConfig) -> None:
@@ -110,7 +135,7 @@ def run_stage(
             validate(job_cfg)
             task(job_cfg)
         except GcpoError as exc:
-            fail(str(exc))
+            fail(str(exc), exc.exit_code)
 
     sys.argv = [prog, *argv]
     _app()

@@ -75,7 +75,11 @@ def read_log(path: str | Path, dt: float, rate_hz: float | None = None) -> list[
         raise GcpoError(f"fit_actuator.logs: no drive log at '{path}'")
     if path.suffix not in (".csv", ".parquet"):
         raise GcpoError(f"fit_actuator.logs: '{path}' is neither a .csv nor a .parquet file")
-    table = pd.read_csv(path) if path.suffix == ".csv" else pd.read_parquet(path)
+    try:
+        table = pd.read_csv(path) if path.suffix == ".csv" else pd.read_parquet(path)
+    except Exception as exc:  # not CSV/parquet at all, or cut short
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise GcpoError(f"fit_actuator.logs: '{path}' cannot be read ({first})") from None
     missing = [c for c in COLUMNS if c not in table.columns]
     if missing:
         raise GcpoError(

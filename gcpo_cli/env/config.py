@@ -32,15 +32,21 @@ RHO_NAMES = ("joint_speed", "joint_acceleration", "foot_clearance", "foot_region
 BACKENDS = ("pybullet", "mujoco")  # RaiSim, the paper's main engine, is not on PyPI
 
 
+def _number(value: Any) -> bool:
+    """A finite int or float: NaN and Inf pass no range check (hypothesis found Inf did)."""
+    return isinstance(value, int | float) and not isinstance(value, bool) and np.isfinite(value)
+
+
 def _range(cfg: Mapping, key: str, low: float, high: float = np.inf) -> tuple[float, float]:
     value = cfg.get("range")
-    ok = value is not None and len(value) == 2 and low <= value[0] <= value[1] <= high
-    require(ok, key, value, f"[lo, hi] with {low} <= lo <= hi <= {high}")
+    ok = value is not None and len(value) == 2 and all(_number(v) for v in value)
+    ok = ok and low <= value[0] <= value[1] <= high
+    require(ok, key, value, f"finite [lo, hi] with {low} <= lo <= hi <= {high}")
     return float(value[0]), float(value[1])
 
 
 def _positive(value: Any, key: str) -> float:
-    require(isinstance(value, int | float) and value > 0, key, value, "a number > 0")
+    require(_number(value) and value > 0, key, value, "a finite number > 0")
     return float(value)
 
 
@@ -66,7 +72,7 @@ class Randomization:
     def from_config(cls, cfg: Mapping) -> Randomization:
         s_c = cfg.get("noise_scale", 0.0)
         require(
-            isinstance(s_c, int | float) and 0 <= s_c <= 1,
+            _number(s_c) and 0 <= s_c <= 1,
             "randomization.noise_scale",
             s_c,
             "s_c in [0, 1]",
@@ -82,10 +88,10 @@ class Randomization:
             for block, size in OBS_BLOCKS:
                 v = std.get(block)
                 require(
-                    isinstance(v, int | float) and v >= 0,
+                    _number(v) and v >= 0,
                     f"randomization.observation_noise.std.{block}",
                     v,
-                    "a std >= 0",
+                    "a finite std >= 0",
                 )
                 parts.append(np.full(size, float(v)))
             obs_std = np.concatenate(parts)
@@ -93,10 +99,10 @@ class Randomization:
         if on("action_noise"):
             action_std = cfg["action_noise"].get("std")
             require(
-                isinstance(action_std, int | float) and action_std >= 0,
+                _number(action_std) and action_std >= 0,
                 "randomization.action_noise.std",
                 action_std,
-                "a std >= 0 (rad)",
+                "a finite std >= 0 (rad)",
             )
         return cls(
             noise_scale=float(s_c),
@@ -255,7 +261,8 @@ class EnvConfig:
         low, high = [], []
         for axis in ("forward", "lateral", "yaw_rate"):
             r = task["command"][axis]
-            require(len(r) == 2 and r[0] <= r[1], f"task.command.{axis}", r, "[lo, hi], lo <= hi")
+            ok = len(r) == 2 and all(_number(v) for v in r) and r[0] <= r[1]
+            require(ok, f"task.command.{axis}", r, "finite [lo, hi], lo <= hi")
             low.append(float(r[0]))
             high.append(float(r[1]))
         terms = rew["terms"]
@@ -263,13 +270,13 @@ class EnvConfig:
             require(name in terms, "reward.terms", sorted(terms), f"a '{name}' entry")
         k_c = rew["curriculum_scale"]
         require(
-            isinstance(k_c, int | float) and 0 <= k_c <= 1,
+            _number(k_c) and 0 <= k_c <= 1,
             "reward.curriculum_scale",
             k_c,
             "k_c in [0, 1]",
         )
         noise = task["initial_joint_noise"]
-        require(noise >= 0, "task.initial_joint_noise", noise, ">= 0 rad")
+        require(_number(noise) and noise >= 0, "task.initial_joint_noise", noise, ">= 0 rad")
         return cls(
             robot=RobotDescription.from_config(cfg["robot"]),
             backend=str(sim["backend"]),

@@ -22,6 +22,14 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gcpo_cli.env.batched import action_space, observation_space
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, EnvConfig
 from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
+from gcpo_cli.errors import RunFailure
+
+_LIVENESS_S = 1.0  # while waiting on a worker, check this often that it is still alive
+
+
+class WorkerError(RunFailure):
+    """A worker process died or its simulator raised: the step it was part of is lost."""
+
 
 # Columns of the shared result table, in order; "terms" has one column per reward term.
 _FIXED = [
@@ -121,6 +129,20 @@ class _Shard:
         del self.actions, self.table
 
 
+def _serve(shard: _Shard, command: str, payload: Any, rows: slice) -> Any:
+    if command == "step":
+        return shard.step()
+    if command == "reset":
+        return shard.reset(*payload, rows)
+    if command == "curriculum":
+        return shard.env.set_curriculum(*payload)
+    if command == "command":
+        return shard.env.set_command(payload[rows])
+    if command == "push":
+        return shard.push(*payload, rows)
+    raise ValueError(f"unknown worker command '{command}'")
+
+
 def _worker(conn: Connection, plain_cfg: dict, rows: slice, total: int, shm_names: tuple) -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle (it saves)
@@ -137,23 +159,14 @@ def _worker(conn: Connection, plain_cfg: dict, rows: slice, total: int, shm_name
     try:
         while True:
             command, payload = conn.recv()
-            if command == "step":
-                conn.send(shard.step())
-            elif command == "reset":
-                shard.reset(*payload, rows)
-                conn.send(None)
-            elif command == "curriculum":
-                shard.env.set_curriculum(*payload)
-                conn.send(None)
-            elif command == "command":
-                shard.env.set_command(payload[rows])
-                conn.send(None)
-            elif command == "push":
-                shard.push(*payload, rows)
-                conn.send(None)
-            elif command == "close":
+            if command == "close":
                 break
-    except KeyboardInterrupt:
+            try:
+                conn.send(("ok", _serve(shard, command, payload, rows)))
+            except Exception as exc:  # the simulator raised: report it, then stop this worker
+                conn.send(("error", f"{type(exc).__name__}: {exc}"))
+                break
+    except (KeyboardInterrupt, EOFError):  # Ctrl-C, or the parent went away
         pass
     finally:
         shard.close()
@@ -224,14 +237,29 @@ class ProcessVectorEnv(VectorEnv):
         else:
             results = []
         for w, conn in enumerate(self._conns):
-            try:
-                results.append(conn.recv())
-            except (EOFError, ConnectionError) as exc:
-                code = self._procs[w].exitcode
-                raise RuntimeError(
-                    f"environment worker {w} died during '{command}' (exit code {code})"
-                ) from exc
+            results.append(self._receive(w, conn, command))
         return results
+
+    def _receive(self, w: int, conn: Connection, command: str) -> Any:
+        """Worker ``w``'s reply; a dead or failing worker raises instead of hanging the run."""
+        proc = self._procs[w]
+        try:
+            while not conn.poll(_LIVENESS_S):
+                if not proc.is_alive():
+                    raise EOFError
+            status, value = conn.recv()
+        except (EOFError, ConnectionError):
+            proc.join(timeout=1)
+            raise WorkerError(
+                f"environment worker {w + 1} (pid {proc.pid}) died during '{command}' "
+                f"(exit code {proc.exitcode}); this batch is discarded"
+            ) from None
+        if status == "error":
+            raise WorkerError(
+                f"environment worker {w + 1} (pid {proc.pid}) failed during '{command}': "
+                f"{value}; this batch is discarded"
+            )
+        return value
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         command = None if not options else options.get("command")

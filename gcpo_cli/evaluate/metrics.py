@@ -82,6 +82,20 @@ def _stats(d: dict, mask: np.ndarray, counted: np.ndarray) -> dict:
     }
 
 
+def non_finite_episodes(steps: dict) -> np.ndarray:
+    """(T, N) bool: the steps of every episode in which a measurement was NaN/Inf. Such an
+    episode is reported (``non_finite``) and left out of every average, never averaged in."""
+    bad_step = np.zeros(steps["episode"].shape, dtype=bool)
+    for key in ("twist", "q", "qd", "qdd", "torque", "costs"):
+        values = steps[key]
+        bad_step |= ~np.isfinite(values).reshape(*bad_step.shape, -1).all(-1)
+    bad = np.zeros_like(bad_step)
+    for i in np.flatnonzero(bad_step.any(axis=0)):
+        for e in np.unique(steps["episode"][bad_step[:, i], i]):
+            bad[:, i] |= steps["episode"][:, i] == e
+    return bad
+
+
 def tables(
     batch: Batch, scenario: Scenario, limits: dict, settle: int, spawn: int
 ) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
@@ -89,6 +103,7 @@ def tables(
     s = batch.steps
     dt = batch.dt
     d = _derived(s, limits)
+    bad = non_finite_episodes(s)
     counted_all = s["since_spawn"] >= spawn
     episodes = []
     for i in range(s["episode"].shape[1]):
@@ -107,6 +122,7 @@ def tables(
                     "steps": int(mask.sum()),
                     "duration_s": float(mask.sum() * dt),
                     "fell": fell,
+                    "non_finite": bool(bad[mask].any()),
                     **_stats(d, mask, mask & counted_all),
                 }
             )
@@ -116,6 +132,8 @@ def tables(
         for k, seg in enumerate(scenario.segments):
             mask = np.zeros_like(counted_all)
             mask[:, cols] = s["segment"][:, cols] == k
+            dropped = _count_episodes(s["episode"], mask & bad)
+            mask &= ~bad
             settled = mask & (s["t"] >= settle)
             fell_in = s["fell"][:, cols] & mask[:, cols]
             summary.append(
@@ -129,6 +147,7 @@ def tables(
                     "episodes": int(cols.sum()),
                     "falls": int(fell_in.sum()),
                     "survived": int((~fell_in.any(axis=0)).sum()),
+                    "non_finite_episodes": dropped,
                     **_stats(d, mask, mask & counted_all),
                     "rms_forward_settled": rms(d["error"][..., 0], settled),
                 }
@@ -137,16 +156,23 @@ def tables(
     for v in np.unique(batch.variant):
         mask = np.zeros_like(counted_all)
         mask[:, batch.variant == v] = True
+        dropped = _count_episodes(s["episode"], mask & bad)
+        mask &= ~bad
         overall.append(
             {
                 "variant": int(v),
                 "episodes": int((batch.variant == v).sum()),
                 "falls": int(s["fell"][mask].sum()),
                 "survived": int((~s["fell"][:, batch.variant == v].any(axis=0)).sum()),
+                "non_finite_episodes": dropped,
                 **_stats(d, mask, mask & counted_all),
             }
         )
     return pd.DataFrame(episodes), pd.DataFrame(summary), pd.DataFrame(overall)
+
+
+def _count_episodes(episode: np.ndarray, mask: np.ndarray) -> int:
+    return len({(i, e) for i in range(episode.shape[1]) for e in np.unique(episode[mask[:, i], i])})
 
 
 def trace(batch: Batch, keep: np.ndarray) -> pd.DataFrame:

@@ -29,7 +29,16 @@ def _segment(scenario: Scenario) -> int:
 
 
 def headline(scenario: Scenario, summary: pd.DataFrame, variants: pd.DataFrame) -> dict:
-    """Metric name -> value for the combined table (``None`` where not measurable)."""
+    """Metric name -> value for the combined table (``None`` where not measurable); with the
+    count of episodes left out for NaN/Inf measurements whenever there are any."""
+    out = _headline(scenario, summary, variants)
+    dropped = int(variants["non_finite_episodes"].sum())
+    if dropped:
+        out["non_finite_episodes"] = dropped
+    return out
+
+
+def _headline(scenario: Scenario, summary: pd.DataFrame, variants: pd.DataFrame) -> dict:
     out: dict[str, float | None] = {}
     if scenario.name == "tracking":
         for k, seg in enumerate(scenario.segments):

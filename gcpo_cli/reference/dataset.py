@@ -48,8 +48,12 @@ def load_dataset(path: str | Path, robot_digest: str) -> tuple[np.ndarray, np.nd
     meta_path = path.with_suffix(".json")
     if not meta_path.is_file():
         raise GcpoError(f"reference dataset '{path}' has no sidecar '{meta_path.name}'")
-    meta = json.loads(meta_path.read_text())
-    table = pd.read_parquet(path)
+    try:
+        meta = json.loads(meta_path.read_text())
+        table = pd.read_parquet(path)
+    except Exception as exc:  # a truncated parquet, a sidecar that is not JSON
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise GcpoError(f"reference dataset '{path}' cannot be read ({first})") from None
     expected = columns()
     if list(table.columns) != expected:
         missing = [c for c in expected if c not in table.columns]
@@ -67,8 +71,23 @@ def load_dataset(path: str | Path, robot_digest: str) -> tuple[np.ndarray, np.nd
             f"reference dataset '{path}' was made for robot "
             f"{meta.get('robot_digest')}, the environment's robot is {robot_digest}"
         )
+    _check_time(path, table)
     obs = table[obs_names()].to_numpy(dtype=np.float32)
     actions = table[ACTION_COLUMNS].to_numpy(dtype=np.float32)
     if not (np.isfinite(obs).all() and np.isfinite(actions).all()):
         raise GcpoError(f"reference dataset '{path}' contains NaN or Inf values")
     return obs, actions, meta
+
+
+def _check_time(path: Path, table: pd.DataFrame) -> None:
+    """Within each environment's episode, time runs forward: the pairs are consecutive steps."""
+    order = table[["env", "episode", "time_s"]].to_numpy(dtype=float)
+    same = (order[1:, 0] == order[:-1, 0]) & (order[1:, 1] == order[:-1, 1])
+    back = np.flatnonzero(same & ~(order[1:, 2] > order[:-1, 2]))
+    if len(back):
+        r = int(back[0]) + 1
+        raise GcpoError(
+            f"reference dataset '{path}': row {r + 1}, column 'time_s': time does not increase "
+            f"within env {int(order[r, 0])} episode {int(order[r, 1])} "
+            f"({order[r - 1, 2]:.6g} then {order[r, 2]:.6g})"
+        )

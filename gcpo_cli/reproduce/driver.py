@@ -51,9 +51,9 @@ def plan_of(name: str) -> Plan:
 
 def reproduce(
     name: str, store: Path, smoke: bool = False, extra: tuple[str, ...] = (), dry_run: bool = False
-) -> Path:
-    """Run (or find) every step of the plan, then its plots and report; returns the report's
-    directory ``<store>/<name>`` (``<store>/<name>-smoke`` with ``smoke``)."""
+) -> list[StepRun]:
+    """Run (or find) every step of the plan, then its plots and report (into ``<store>/<name>``,
+    ``<store>/<name>-smoke`` with ``smoke``); returns the steps as run or found."""
     console = Console(stderr=True)
     plan = plan_of(name)
     out = store / (f"{name}-smoke" if smoke else name)
@@ -98,7 +98,7 @@ def reproduce(
         )
         runs.append(StepRun(step.id, step.stage, run, overrides, False, wall))
     if dry_run:
-        return out
+        return runs
     figures = [_plot(entry, done, out / "plots") for entry in plan.plots]
     wall = time.perf_counter() - start
     write_json(
@@ -115,7 +115,7 @@ def reproduce(
     )
     report = write_report(plan, runs, figures, out, wall)
     console.print(f"wrote {report} ({wall / 60:.1f} min; stated {plan.minutes:g} min from scratch)")
-    return out
+    return runs
 
 
 def _outputs(run: Path) -> list[str]:

@@ -47,10 +47,24 @@ def load_checkpoint(path: str | Path) -> dict:
     if not path.is_file():
         raise GcpoError(f"checkpoint: no checkpoint at '{path}' (a run's checkpoints/last.pt)")
     try:
-        payload = torch.load(path, weights_only=True, map_location="cpu")
-    except Exception as exc:  # a truncated or foreign file
+        with warnings.catch_warnings():  # torch warns about foreign pickle protocols first
+            warnings.simplefilter("ignore")
+            payload = torch.load(path, weights_only=True, map_location="cpu")
+    except Exception as exc:  # a truncated or foreign file, or a pickle that would run code
+        text = str(exc).strip()
+        if "Weights only load failed" in text:
+            detail = [
+                ln.strip() for ln in text.splitlines() if ln.strip().startswith("Unsupported")
+            ]
+            raise GcpoError(
+                f"checkpoint: '{path}' was refused by torch.load(weights_only=True): it holds "
+                "Python objects other than tensors and plain containers, which could run code "
+                f"when loaded ({detail[0] if detail else 'not a gcpo checkpoint'}); not loaded"
+            ) from None
+        first = text.splitlines()[0] if text else type(exc).__name__
         raise GcpoError(
-            f"checkpoint: '{path}' is not a readable torch checkpoint ({exc})"
+            f"checkpoint: '{path}' is not a readable torch checkpoint "
+            f"(torch.load(weights_only=True): {first})"
         ) from None
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise GcpoError(f"checkpoint: '{path}' is not a gcpo training checkpoint ({FORMAT})")

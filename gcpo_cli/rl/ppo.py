@@ -23,6 +23,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from gcpo_cli.rl.finite import require_finite_gradients
 from gcpo_cli.rl.policy import ActorCritic
 from gcpo_cli.rl.storage import Batch
 
@@ -117,6 +118,7 @@ def update(
             terms = loss_terms(policy, b, order[start : start + size], p, zeta)
             optimizer.zero_grad()
             terms["loss"].backward()
+            require_finite_gradients(policy)
             nn.utils.clip_grad_norm_(policy.parameters(), p.max_grad_norm)
             optimizer.step()
             for k, v in terms.items():

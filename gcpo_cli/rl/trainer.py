@@ -17,7 +17,8 @@ import numpy as np
 import torch
 
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES
-from gcpo_cli.env.layout import ACTION_DIM
+from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM, obs_names
+from gcpo_cli.rl.finite import require_finite
 from gcpo_cli.rl.gae import discounted_returns
 from gcpo_cli.rl.guided import GuidedParams, ReferencePool, guided_update
 from gcpo_cli.rl.policy import ActorCritic
@@ -74,6 +75,7 @@ class Trainer:
         self.env_steps = 0
         self.plan_index = 0  # position in the unrolled Alg. 1 (see algorithm.plan)
         self.obs_dim = int(env.single_observation_space.shape[0])  # 109, or a task's own state
+        self.obs_names = obs_names() if self.obs_dim == OBS_DIM else ()
         self.rollout = Rollout(n_steps, env.num_envs, self.obs_dim, ACTION_DIM, len(KAPPA_NAMES))
 
     # -- PolicyOptimization -------------------------------------------------------------------
@@ -82,6 +84,7 @@ class Trainer:
         env, r, n = self.env, self.rollout, self.env.num_envs
         env.set_curriculum(self.noise_scale, self.reward_scale)
         obs, _ = env.reset(seed=self.seed * 100_003 + self.iteration)
+        require_finite("the observations", obs, self.obs_names)
         sums = {"reward_terms": {}, "eta": np.zeros(len(ETA_NAMES))}
         twist_err = np.zeros(3)
         ended_lengths, length = [], np.zeros(n)
@@ -93,9 +96,13 @@ class Trainer:
                     + self.policy.log_std.exp() * torch.randn(mean.shape, generator=self.generator)
                 ).numpy()
             next_obs, reward, terminated, truncated, info = env.step(action)
+            require_finite("the observations", next_obs, self.obs_names)  # before it is acted on
+            require_finite("the rewards", reward)
+            require_finite("the costs", info["costs"], KAPPA_NAMES)  # before 1[C > 0] hides a NaN
             costs = info["costs"] > 0 if self.c.indicator else info["costs"]
             done = terminated | truncated
             final = np.where(done[:, None], info["final_obs"], next_obs) if done.any() else next_obs
+            require_finite("the final observations", final, self.obs_names)  # bootstrap values
             r.add(t, obs, action, reward, costs, terminated, truncated, final)
             for k, v in info["reward_terms"].items():
                 sums["reward_terms"][k] = sums["reward_terms"].get(k, 0.0) + float(np.mean(v))

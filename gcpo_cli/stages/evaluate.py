@@ -217,6 +217,7 @@ def _run_scenario(
                 traces.append(t)
             if scenario.name == "constraints":
                 counted = batch.steps["since_spawn"] >= spawn
+                counted &= ~metrics.non_finite_episodes(batch.steps)
                 speed_torque.append(
                     (
                         batch.steps["twist"][..., 0][counted],
@@ -244,6 +245,13 @@ def _run_scenario(
         frame.insert(0, "agent", agent)
         atomic_write(where / "traces.parquet", lambda p: frame.to_parquet(p, index=False))
     figures = report.headline(scenario, summary_df, variants_df)
+    if figures.get("non_finite_episodes"):
+        print(
+            f"gcpo: warning: {agent} / {scenario.name}: {figures['non_finite_episodes']} "
+            "episode(s) had NaN/Inf measurements; marked non_finite in episodes.csv and left "
+            "out of every average",
+            file=sys.stderr,
+        )
     extra = {}
     if speed_torque:
         bins = metrics.torque_by_velocity(

@@ -26,20 +26,17 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from gcpo_cli.env.config import KAPPA_NAMES
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names
+from gcpo_cli.env.workers import WorkerError
 from gcpo_cli.errors import require
 from gcpo_cli.reference.dataset import load_dataset
 from gcpo_cli.rl.algorithm import AlgParams, plan
 from gcpo_cli.rl.checkpoint import build_policy, export, load_checkpoint, save_checkpoint
+from gcpo_cli.rl.finite import NonFinite
 from gcpo_cli.rl.guided import GuidedParams, ReferencePool
 from gcpo_cli.rl.ppo import PPOParams
 from gcpo_cli.rl.trainer import ConstraintParams, Curriculum, Trainer
 from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
 from gcpo_cli.stage import require_batch, resolved
-
-
-class TrainingStopped(Exception):
-    """A NaN/Inf: training stops, the last good checkpoint stays."""
-
 
 OWN = "own"  # resume=own: continue in this job's own run directory if it holds a checkpoint
 
@@ -133,17 +130,16 @@ def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int) -> Trainer:
     )
 
 
-def _check_finite(trainer: Trainer, row: dict, index: int) -> None:
+def _check_finite(trainer: Trainer, row: dict) -> None:
+    """The step's statistics and the updated weights (its inputs were checked by the trainer)."""
     for key, value in row.items():
         if isinstance(value, float) and math.isinf(value):
-            raise TrainingStopped(f"step {index}: {key} is {value}")
+            raise NonFinite(f"{key} is {value}")
         if key in ("loss", "value_loss", "surrogate", "reward_mean") and math.isnan(value):
-            raise TrainingStopped(f"step {index}: {key} is NaN")
-    if not np.isfinite(trainer.rollout.obs).all():
-        raise TrainingStopped(f"step {index}: the observations hold NaN/Inf")
+            raise NonFinite(f"{key} is NaN")
     for name, p in trainer.policy.named_parameters():
         if not torch.isfinite(p).all():
-            raise TrainingStopped(f"step {index}: parameter {name} holds NaN/Inf")
+            raise NonFinite(f"parameter {name} holds NaN/Inf")
 
 
 def run(cfg: DictConfig) -> None:
@@ -160,6 +156,8 @@ def run(cfg: DictConfig) -> None:
     rows: list[dict] = []
     if cfg.resume is not None:
         previous = Path(str(cfg.resume))
+        for stray in (out / "checkpoints").glob(".*.pt.*"):  # a SIGKILL mid-write left it
+            stray.unlink(missing_ok=True)
         trainer.load_state_dict(load_checkpoint(previous / "checkpoints" / "last.pt")["trainer"])
         if (previous / "metrics.csv").is_file():
             rows = pd.read_csv(previous / "metrics.csv").to_dict("records")
@@ -216,7 +214,7 @@ def run(cfg: DictConfig) -> None:
                     else 0.0,
                     **row,
                 }
-                _check_finite(trainer, row, index)
+                _check_finite(trainer, row)
                 trainer.plan_index += 1
                 good_state = copy.deepcopy(trainer.state_dict())  # a snapshot, not the live tensors
                 rows.append(row)
@@ -238,11 +236,13 @@ def run(cfg: DictConfig) -> None:
         env.close()
         print(f"gcpo: interrupted; saved {ckpt / 'last.pt'} (resume={out})", file=sys.stderr)
         raise SystemExit(130) from None
-    except TrainingStopped as exc:
+    except (NonFinite, WorkerError) as exc:  # nothing of this step is kept or learnt from
         checkpoint("last.pt", good_state)
         env.close()
         print(
-            f"gcpo: training stopped: {exc}; last good state in {ckpt / 'last.pt'}", file=sys.stderr
+            f"gcpo: training stopped at plan step {trainer.plan_index}: {exc}; last good state "
+            f"(plan step {good_state['counters']['plan_index']}) in {ckpt / 'last.pt'}",
+            file=sys.stderr,
         )
         raise SystemExit(1) from None
     env.close()

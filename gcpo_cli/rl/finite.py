@@ -1,0 +1,37 @@
+"""Stop training at the first NaN/Inf, naming what held it, before it reaches the weights.
+
+A rollout is checked before any update uses it (observations, rewards, costs), and every
+minibatch's gradients before the optimiser applies them, so the state saved as the last good
+checkpoint is never one that has learnt from broken numbers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import torch
+
+
+class NonFinite(Exception):
+    """A quantity of the current iteration holds NaN or Inf; the message names it."""
+
+
+def require_finite(quantity: str, values: np.ndarray, names: Sequence[str] = ()) -> None:
+    """Raise :class:`NonFinite` if ``values`` has a NaN/Inf; ``names`` label its last axis."""
+    bad = ~np.isfinite(values)
+    if not bad.any():
+        return
+    where = ""
+    if names and values.ndim >= 1 and values.shape[-1] == len(names):
+        columns = np.flatnonzero(bad.reshape(-1, len(names)).any(axis=0))
+        where = (
+            f" ({', '.join(names[c] for c in columns[:4])}{', ...' if len(columns) > 4 else ''})"
+        )
+    raise NonFinite(f"{quantity}{where} holds {int(bad.sum())} NaN/Inf value(s)")
+
+
+def require_finite_gradients(module: torch.nn.Module) -> None:
+    for name, p in module.named_parameters():
+        if p.grad is not None and not torch.isfinite(p.grad).all():
+            raise NonFinite(f"the gradient of {name} holds NaN/Inf")

@@ -1,0 +1,69 @@
+"""A rollout worker that dies or whose simulator raises: the run stops with a clear message and a
+valid checkpoint of the last finished step; it never hangs and never trains on a partial batch."""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from faultlib import TRAIN, error_lines, popen
+
+from gcpo_cli.config import compose
+from gcpo_cli.env.workers import ProcessVectorEnv, WorkerError
+from gcpo_cli.rl.checkpoint import load_checkpoint
+from gcpo_cli.stage import resolved
+
+
+def _worker_pids(parent: int) -> list[int]:
+    """The environment workers among ``parent``'s children (not multiprocessing's tracker)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+            cmdline = (entry / "cmdline").read_bytes().decode(errors="replace")
+        except OSError:
+            continue
+        ppid = int(stat.rsplit(")", 1)[1].split()[1])
+        if ppid == parent and "spawn_main" in cmdline and "resource_tracker" not in cmdline:
+            found.append(int(entry.name))
+    return found
+
+
+def test_killed_worker_stops_training_with_a_message_and_the_last_good_checkpoint(tmp_path):
+    run = tmp_path / "run"
+    proc = popen(
+        *TRAIN, "train.workers=2", "train.n_steps=64", f"hydra.run.dir={run}", cwd=tmp_path
+    )
+    deadline = time.monotonic() + 120
+    while not (run / "metrics.csv").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    (worker,) = _worker_pids(proc.pid)
+    os.kill(worker, signal.SIGKILL)
+    _, stderr = proc.communicate(timeout=60)  # never hangs
+    assert proc.returncode == 1, stderr[-2000:]
+    assert "Traceback" not in stderr
+    (line,) = [ln for ln in error_lines(stderr) if ln.startswith("gcpo:")]
+    assert "environment worker 1" in line and "died" in line and "discarded" in line, line
+    finished = len(pd.read_csv(run / "metrics.csv"))
+    payload = load_checkpoint(run / "checkpoints" / "last.pt")
+    assert payload["info"]["plan_index"] == finished  # every finished step, none of the broken one
+
+
+def test_a_worker_whose_simulator_raises_is_reported_not_hung_on():
+    plain = resolved(compose("env_info", ["actuator=pd"]))
+    env = ProcessVectorEnv(plain, num_envs=4, workers=2)  # rows 2-3 live in worker 1
+    try:
+        env.reset(seed=0)
+        with pytest.raises(WorkerError, match=r"worker 1 .* failed during 'push': \w+Error"):
+            env.push(np.array([3]), np.zeros((1, 2)), np.array([0.1]))  # a force without z
+        with pytest.raises(WorkerError, match="worker 1"):  # it is gone: every later call says so
+            env.step(np.zeros((4, 12)))
+    finally:
+        env.close()

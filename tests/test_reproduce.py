@@ -1,0 +1,89 @@
+"""``gcpo reproduce``: plans checked on load, content addresses shared across experiments, and a
+real (smoke) run that is found again instead of rerun."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+from omegaconf import OmegaConf
+from test_cli import gcpo
+
+from gcpo_cli.config import config_dir
+from gcpo_cli.errors import GcpoError
+from gcpo_cli.reproduce.driver import plan_of, reproduce
+from gcpo_cli.reproduce.plan import load, substitute
+
+EXPERIMENTS = sorted(
+    p.stem for p in (config_dir() / "experiment").glob("*.yaml") if "reproduce" in OmegaConf.load(p)
+)
+
+
+@pytest.mark.parametrize(
+    ("plan", "message"),
+    [
+        ({"steps": {"a": ["nostage"]}}, "expected [stage, override, ...]"),
+        ({"steps": {"a": ["train", "x={b}"], "b": ["train"]}}, "refers to '{b}'"),
+        ({"steps": {}}, "is empty"),
+        ({"steps": {"a": ["train"]}, "plots": [["curves", "--y", "x"]]}, "[kind, step id, ...]"),
+    ],
+)
+def test_bad_plans_are_refused_with_the_key(plan, message):
+    with pytest.raises(GcpoError, match=re.escape(message)):
+        load("x", OmegaConf.create({"reproduce": plan}))
+
+
+def test_references_resolve_to_run_directories_and_summary_values(tmp_path):
+    (tmp_path / "summary.json").write_text(json.dumps({"weights": "w.pt", "a": {"b": 3}}))
+    done = {"net": tmp_path}
+    assert substitute("actuator.path={net:weights}", done) == "actuator.path=w.pt"
+    assert substitute("x={net:a.b} y={net}", done) == f"x=3 y={tmp_path}"
+    with pytest.raises(GcpoError, match="has no 'nope'"):
+        substitute("{net:nope}", done)
+
+
+def test_every_experiment_plans_and_shares_its_training_runs(tmp_path):
+    assert set(EXPERIMENTS) == {
+        "constrained_vs_unconstrained",
+        "constraint_following",
+        "guidance_ablation",
+        "robustness",
+        "sim_compare",
+    }
+    runs = {name: reproduce(name, tmp_path / "store", dry_run=True) for name in EXPERIMENTS}
+    assert all(plan_of(name).minutes > 0 for name in EXPERIMENTS)
+    gcpo_runs = {
+        r.run_dir for steps in runs.values() for r in steps if r.id == "gcpo" and r.stage == "train"
+    }
+    assert len(gcpo_runs) == 1  # the same config in three experiments: one run directory
+    nets = {r.run_dir for steps in runs.values() for r in steps if r.stage == "fit-actuator"}
+    assert len(nets) == 1  # every experiment fits the same network
+    assert not (tmp_path / "store").exists()  # a dry run runs nothing
+
+
+def test_a_smoke_reproduction_runs_then_is_found_again(tmp_path):
+    store = tmp_path / "store"
+    res = gcpo("reproduce", "sim_compare", "--smoke", "--store", str(store), cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    out = store / "sim_compare-smoke"
+    steps = json.loads((out / "steps.json").read_text())["steps"]
+    assert [s["reused"] for s in steps] == [False, False]
+    net = Path(steps[0]["run_dir"])
+    # the network is named by the digest of its config, the same digest as its run directory
+    assert (tmp_path / "data" / "actuator" / f"anydrive-{net.name}.pt").is_file()
+    report = (out / "report.md").read_text()
+    assert "| measure | pybullet (pd) | mujoco (pd)" in report and "plots/sims.png" in report
+    assert (out / "plots" / "sims.png").stat().st_size > 10_000
+
+    res = gcpo("reproduce", "sim_compare", "--smoke", "--store", str(store), cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    steps = json.loads((out / "steps.json").read_text())["steps"]
+    assert [s["reused"] for s in steps] == [True, True]
+
+    (tmp_path / "data" / "actuator" / f"anydrive-{net.name}.pt").unlink()  # an output is gone
+    res = gcpo("reproduce", "sim_compare", "--smoke", "--store", str(store), cwd=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    steps = json.loads((out / "steps.json").read_text())["steps"]
+    assert [s["reused"] for s in steps] == [False, True]  # only the step that made it reruns
