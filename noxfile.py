@@ -28,7 +28,8 @@ def lint(session: nox.Session) -> None:
 def demo(session: nox.Session) -> None:
     """The pipeline so far, shrunk: env layout, a standing rollout, reference generation, an
     actuator network, a short GCPO run (all three phases), its exported policy and its
-    evaluation beside the trot controller, the simulator comparison, and figures of them."""
+    evaluation beside the trot controller, the simulator comparison, a paper experiment through
+    `gcpo reproduce --smoke`, and figures of them."""
     session.install("-e", ".")
     session.run("gcpo", "env-info")
     session.run(
@@ -63,6 +64,9 @@ def demo(session: nox.Session) -> None:
     )
     session.run(  # PyBullet vs MuJoCo on the ideal PD and the drive model, shrunk
         "gcpo", "compare-sims", "debug=smoke", "hydra.run.dir=outputs/demo/compare_sims"
+    )
+    session.run(  # one paper experiment end to end, shrunk: its steps, figures and report.md
+        "gcpo", "reproduce", "constrained_vs_unconstrained", "--smoke", "--store", "outputs/demo"
     )
     for kind, run in (  # the paper's figure types from the runs above, into outputs/demo/plots
         ("curves", "outputs/demo/train"),

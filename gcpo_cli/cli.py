@@ -112,7 +112,9 @@ def compare_sims(ctx: typer.Context) -> None:
 @app.command("reproduce", context_settings=_HYDRA_ARGS)
 def reproduce(
     ctx: typer.Context,
-    name: Annotated[str, typer.Argument(help="an experiment of conf/experiment/ with a plan")],
+    name: Annotated[
+        str, typer.Argument(help="an experiment of conf/experiment/, or a .yaml plan's path")
+    ],
     smoke: Annotated[
         bool, typer.Option(help="add debug=smoke to every step: the whole plan in minutes")
     ] = False,

@@ -63,27 +63,36 @@ def test_every_experiment_plans_and_shares_its_training_runs(tmp_path):
     assert not (tmp_path / "store").exists()  # a dry run runs nothing
 
 
-def test_a_smoke_reproduction_runs_then_is_found_again(tmp_path):
+PLAN = """
+reproduce:
+  about: a reference dataset, then a stage that reads a value of its summary
+  minutes: 1
+  steps:
+    reference: [gen-reference, debug=smoke, gen_reference.name=auto]
+    layout: [env-info, "seed={reference:rows}"]
+"""
+
+
+def test_a_reproduction_runs_then_is_found_again_until_an_output_is_gone(tmp_path):
+    """A small plan of one's own (a path instead of a name) through the driver three times
+    (the committed plans are composed step by step above; `nox -s demo` runs one as a smoke)."""
+    (tmp_path / "mine.yaml").write_text(PLAN)
     store = tmp_path / "store"
-    res = gcpo("reproduce", "sim_compare", "--smoke", "--store", str(store), cwd=tmp_path)
-    assert res.returncode == 0, res.stderr[-3000:]
-    out = store / "sim_compare-smoke"
-    steps = json.loads((out / "steps.json").read_text())["steps"]
+
+    def run() -> list[dict]:
+        res = gcpo("reproduce", "mine.yaml", "--store", str(store), cwd=tmp_path)
+        assert res.returncode == 0, res.stderr[-3000:]
+        return json.loads((store / "mine" / "steps.json").read_text())["steps"]
+
+    steps = run()
     assert [s["reused"] for s in steps] == [False, False]
-    net = Path(steps[0]["run_dir"])
-    # the network is named by the digest of its config, the same digest as its run directory
-    assert (tmp_path / "data" / "actuator" / f"anydrive-{net.name}.pt").is_file()
-    report = (out / "report.md").read_text()
-    assert "| measure | pybullet (pd) | mujoco (pd)" in report and "plots/sims.png" in report
-    assert (out / "plots" / "sims.png").stat().st_size > 10_000
-
-    res = gcpo("reproduce", "sim_compare", "--smoke", "--store", str(store), cwd=tmp_path)
-    assert res.returncode == 0, res.stderr[-3000:]
-    steps = json.loads((out / "steps.json").read_text())["steps"]
-    assert [s["reused"] for s in steps] == [True, True]
-
-    (tmp_path / "data" / "actuator" / f"anydrive-{net.name}.pt").unlink()  # an output is gone
-    res = gcpo("reproduce", "sim_compare", "--smoke", "--store", str(store), cwd=tmp_path)
-    assert res.returncode == 0, res.stderr[-3000:]
-    steps = json.loads((out / "steps.json").read_text())["steps"]
-    assert [s["reused"] for s in steps] == [False, True]  # only the step that made it reruns
+    reference = Path(steps[0]["run_dir"])
+    # the dataset is named by the digest of its config, the same digest as its run directory
+    dataset = tmp_path / "data" / "reference" / f"trot-{reference.name}.parquet"
+    rows = json.loads((reference / "summary.json").read_text())["rows"]
+    assert dataset.is_file() and f"seed={rows}" in steps[1]["overrides"]
+    assert "| reference | gen-reference |" in (store / "mine" / "report.md").read_text()
+    assert [s["reused"] for s in run()] == [True, True]
+    dataset.unlink()  # an output a later step reads is gone: only the step that made it reruns
+    assert [s["reused"] for s in run()] == [False, True]
+    assert dataset.is_file()

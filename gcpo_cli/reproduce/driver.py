@@ -40,12 +40,19 @@ class StepRun:
 
 
 def plan_of(name: str) -> Plan:
-    """Read from the file itself: an experiment may override groups only some stages have."""
+    """An experiment of ``conf/experiment/`` by name, or a plan file of one's own by path.
+    Read from the file itself: an experiment may override groups only some stages have."""
+    own = Path(name)
+    if own.suffix == ".yaml" and own.is_file():
+        return load(own.stem, OmegaConf.load(own))
     folder = config_dir() / "experiment"
     path = folder / f"{name}.yaml"
     if not path.is_file():
         known = sorted(p.stem for p in folder.glob("*.yaml"))
-        raise GcpoError(f"unknown experiment '{name}': expected one of {known} (conf/experiment/)")
+        raise GcpoError(
+            f"unknown experiment '{name}': expected one of {known} (conf/experiment/) "
+            "or the path of a .yaml plan"
+        )
     return load(name, OmegaConf.load(path))
 
 
@@ -56,7 +63,7 @@ def reproduce(
     ``<store>/<name>-smoke`` with ``smoke``); returns the steps as run or found."""
     console = Console(stderr=True)
     plan = plan_of(name)
-    out = store / (f"{name}-smoke" if smoke else name)
+    out = store / (f"{plan.name}-smoke" if smoke else plan.name)
     console.print(f"[bold]{name}[/]: {plan.about} (about {plan.minutes:g} min from scratch)")
     start = time.perf_counter()
     done: dict[str, Path] = {}

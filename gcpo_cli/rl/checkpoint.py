@@ -52,19 +52,17 @@ def load_checkpoint(path: str | Path) -> dict:
             payload = torch.load(path, weights_only=True, map_location="cpu")
     except Exception as exc:  # a truncated or foreign file, or a pickle that would run code
         text = str(exc).strip()
-        if "Weights only load failed" in text:
-            detail = [
-                ln.strip() for ln in text.splitlines() if ln.strip().startswith("Unsupported")
-            ]
+        lines = [ln.strip() for ln in text.splitlines()]
+        found = [ln for ln in lines if "GLOBAL" in ln and ("nsupported" in ln or "blocked" in ln)]
+        if found:  # a pickle naming code to call (os.system, ...): refused, never run
             raise GcpoError(
-                f"checkpoint: '{path}' was refused by torch.load(weights_only=True): it holds "
-                "Python objects other than tensors and plain containers, which could run code "
-                f"when loaded ({detail[0] if detail else 'not a gcpo checkpoint'}); not loaded"
+                f"checkpoint: '{path}' was refused by torch.load(weights_only=True): it names "
+                f"Python code to run when loaded ({found[0]}); not loaded"
             ) from None
-        first = text.splitlines()[0] if text else type(exc).__name__
+        detail = [ln for ln in lines if ln.startswith("Unsupported")] or lines[:1]  # torch 2.x
         raise GcpoError(
             f"checkpoint: '{path}' is not a readable torch checkpoint "
-            f"(torch.load(weights_only=True): {first})"
+            f"(torch.load(weights_only=True): {detail[0] if detail else type(exc).__name__})"
         ) from None
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise GcpoError(f"checkpoint: '{path}' is not a gcpo training checkpoint ({FORMAT})")

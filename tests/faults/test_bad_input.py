@@ -48,8 +48,10 @@ def _checkpoint(cwd: Path, kind: str) -> Path:
         path.write_text("not a checkpoint at all\n")
     elif kind == "foreign":
         torch.save({"weights": torch.zeros(3)}, path)
-    elif kind == "pickle":
+    elif kind == "pickle":  # a plain pickle
         path.write_bytes(pickle.dumps(RunsCode(cwd / "pwned")))
+    elif kind == "torch_pickle":  # the same object through torch.save (a zip, as checkpoints are)
+        torch.save({"format": "gcpo-checkpoint/1", "trainer": RunsCode(cwd / "pwned")}, path)
     return path
 
 
@@ -131,9 +133,10 @@ CASES = {
     ),
     "text file as checkpoint": ((*EVALUATE, "checkpoint={text}"), "not a readable torch"),
     "torch file, not gcpo": ((*EVALUATE, "checkpoint={foreign}"), "not a gcpo training checkpoint"),
-    "pickle that runs code": (
-        (*EVALUATE, "checkpoint={pickle}"),
-        "refused by torch.load(weights_only=True)",
+    "pickle that runs code": ((*EVALUATE, "checkpoint={pickle}"), "not a readable torch"),
+    "checkpoint that runs code": (
+        (*EVALUATE, "checkpoint={torch_pickle}"),
+        "refused by torch.load(weights_only=True): it names Python code to run",
     ),
     "resume from a truncated checkpoint": (
         ("train", "debug=smoke", "actuator=pd", "resume={truncated_run}"),
