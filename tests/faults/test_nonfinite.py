@@ -117,3 +117,40 @@ def test_evaluation_marks_non_finite_episodes_and_leaves_them_out_of_the_average
     assert overall["rms_forward"].iloc[0] == pytest.approx(np.sqrt(np.mean(clean**2)))
     torque = np.abs(steps["torque"][:, 0]).sum(-1).mean()
     assert overall["summed_torque_mean_nm"].iloc[0] == pytest.approx(torque)  # not NaN
+
+
+def test_gcpo_evaluate_reports_the_marked_episode_and_averages_the_rest(tmp_path, monkeypatch):
+    """The same through the stage: a NaN torque reading in one robot's episode."""
+    import json
+
+    import pandas as pd
+
+    from gcpo_cli.stage import run_stage
+    from gcpo_cli.stages import evaluate
+
+    original = BatchedANYmalEnv.step
+    calls = {"n": 0}
+
+    def step(self, actions):
+        out = original(self, actions)
+        calls["n"] += 1
+        if calls["n"] == 100:
+            out[4]["torque"][1, 3] = np.nan
+        return out
+
+    monkeypatch.setattr(BatchedANYmalEnv, "step", step)
+    monkeypatch.chdir(tmp_path)
+    run = tmp_path / "run"
+    args = ["debug=smoke", "controller=trot", "actuator=pd", "evaluate.episodes=2"]
+    run_stage(
+        "evaluate",
+        "gcpo evaluate",
+        evaluate.run,
+        evaluate.validate,
+        [*args, f"hydra.run.dir={run}"],
+    )
+    episodes = pd.read_csv(run / "trot" / "tracking" / "episodes.csv")
+    assert episodes["non_finite"].sum() == 1  # that episode alone
+    results = json.loads((run / "summary.json").read_text())["results"]["trot"]["tracking"]
+    assert results["non_finite_episodes"] == 1
+    assert all(np.isfinite(v) for k, v in results.items() if k.startswith("rms_"))
