@@ -13,8 +13,10 @@ PYTHON = "3.11"
 
 @nox.session(python=PYTHON)
 def tests(session: nox.Session) -> None:
+    """The suite on two pytest-xdist workers: most tests wait on a `gcpo` subprocess's start-up
+    and a simulator, so two at a time use a 2-core machine better than one."""
     session.install("-e", ".[test]")
-    session.run("pytest", *session.posargs)
+    session.run("pytest", "-n", "2", *session.posargs)
 
 
 @nox.session(python=PYTHON)

@@ -24,7 +24,7 @@ reproduce:
   about: >-
     CPPO with only the foot eligible region constraint vs unconstrained PPO on 0.7 m/s forward
     walking with reward K(v - 0.7) (paper: PPO finds no good strategy after 10 M steps).
-  minutes: 25
+  minutes: 30                # from scratch (its steps as measured); 13.7 min with the network reused
   threshold: 0.15
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]

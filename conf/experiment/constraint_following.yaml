@@ -11,7 +11,7 @@ reproduce:
   about: >-
     Hard-limit violation rates and joint velocity/acceleration KDEs of the final GCPO and PPO
     policies of guidance_ablation over 5 min each (paper: 0.00119/0.00178 % vs 1.1710/1.2511 %).
-  minutes: 35                # from scratch; ~4 once guidance_ablation has run (its runs are reused)
+  minutes: 40                # from scratch (its steps as measured); 5.6 min measured after guidance_ablation
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
     reference: [gen-reference, gen_reference.name=auto]

@@ -17,7 +17,7 @@ reproduce:
   about: >-
     GCPO vs CPPO vs PPO on velocity tracking, same schedule and seed; environment steps until
     an iteration tracks forward velocity within the threshold (paper: 470 M vs 1.6 B samples).
-  minutes: 30
+  minutes: 45                # measured from scratch: 44.9 min (2 cores, shared with tests)
   threshold: 0.15            # forward-tracking RMS [m/s] with no termination in the iteration
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]

@@ -9,7 +9,7 @@ reproduce:
   about: >-
     evaluate scenario=all for the final GCPO policy of guidance_ablation beside the trot
     controller (paper: 17.5 ms delay RMS 0.1736 m/s, weak actuator, 1 g, pushes, +10 % payload).
-  minutes: 45                # from scratch; ~15 once guidance_ablation has run
+  minutes: 40                # from scratch (its steps as measured); 14.1 min measured after guidance_ablation
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
     reference: [gen-reference, gen_reference.name=auto]
