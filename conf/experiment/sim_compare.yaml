@@ -7,7 +7,7 @@ reproduce:
   about: >-
     PPO per simulator x actuator model on the forward-sprint task: training time (10 M steps,
     extrapolated) and gait (paper: RaiSim 1,032 s, PyBullet 2,044 s, MuJoCo 1,821 s).
-  minutes: 25
+  minutes: 35                # from scratch (its steps as measured); 16.3 min with the network reused
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
     compare: [compare-sims, experiment=sim_compare, "compare.net_path={actuator:weights}"]
