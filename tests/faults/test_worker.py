@@ -44,13 +44,16 @@ def test_killed_worker_stops_training_with_a_message_and_the_last_good_checkpoin
     deadline = time.monotonic() + 120
     while not (run / "metrics.csv").exists() and time.monotonic() < deadline:
         time.sleep(0.05)
-    (worker,) = _worker_pids(proc.pid)
-    os.kill(worker, signal.SIGKILL)
+    workers = _worker_pids(proc.pid)
+    assert len(workers) == 1, (workers, proc.poll())
+    os.kill(workers[0], signal.SIGKILL)
     _, stderr = proc.communicate(timeout=60)  # never hangs
     assert proc.returncode == 1, stderr[-2000:]
-    assert "Traceback" not in stderr
-    (line,) = [ln for ln in error_lines(stderr) if ln.startswith("gcpo:")]
-    assert "environment worker 1" in line and "died" in line and "discarded" in line, line
+    assert "Traceback" not in stderr, stderr[-2000:]
+    lines = [ln for ln in error_lines(stderr) if ln.startswith("gcpo:")]
+    assert len(lines) == 1, stderr[-2000:]
+    assert "environment worker 1" in lines[0] and "died" in lines[0], lines[0]
+    assert "discarded" in lines[0], lines[0]
     finished = len(pd.read_csv(run / "metrics.csv"))
     payload = load_checkpoint(run / "checkpoints" / "last.pt")
     assert payload["info"]["plan_index"] == finished  # every finished step, none of the broken one
