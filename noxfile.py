@@ -14,9 +14,10 @@ PYTHON = "3.11"
 @nox.session(python=PYTHON)
 def tests(session: nox.Session) -> None:
     """The suite on two pytest-xdist workers: most tests wait on a `gcpo` subprocess's start-up
-    and a simulator, so two at a time use a 2-core machine better than one."""
+    and a simulator, so two at a time use a 2-core machine better than one. Whole files go to
+    one worker (`--dist loadfile`): some files' tests read what an earlier test of theirs ran."""
     session.install("-e", ".[test]")
-    session.run("pytest", "-n", "2", *session.posargs)
+    session.run("pytest", "-n", "2", "--dist", "loadfile", *session.posargs)
 
 
 @nox.session(python=PYTHON)

@@ -101,8 +101,10 @@ class Trainer:
             require_finite("the costs", info["costs"], KAPPA_NAMES)  # before 1[C > 0] hides a NaN
             costs = info["costs"] > 0 if self.c.indicator else info["costs"]
             done = terminated | truncated
-            final = np.where(done[:, None], info["final_obs"], next_obs) if done.any() else next_obs
-            require_finite("the final observations", final, self.obs_names)  # bootstrap values
+            final = next_obs
+            if done.any():  # the ended episodes' last observations bootstrap their values
+                require_finite("the final observations", info["final_obs"][done], self.obs_names)
+                final = np.where(done[:, None], info["final_obs"], next_obs)
             r.add(t, obs, action, reward, costs, terminated, truncated, final)
             for k, v in info["reward_terms"].items():
                 sums["reward_terms"][k] = sums["reward_terms"].get(k, 0.0) + float(np.mean(v))
