@@ -19,6 +19,11 @@ class ConfigError(GcpoError):
         self.expected = expected
 
 
+def first_line(exc: BaseException) -> str:
+    """A library exception's first line (pandas, pyarrow and torch write paragraphs)."""
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+
+
 def require(condition: bool, key: str, value: object, expected: str) -> None:
     """Raise a :class:`ConfigError` unless ``condition`` holds."""
     if not condition:

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from gcpo_cli.errors import GcpoError
+from gcpo_cli.errors import GcpoError, first_line
 from gcpo_cli.robot import JOINT_NAMES
 from gcpo_cli.runs import atomic_write
 
@@ -78,8 +78,7 @@ def read_log(path: str | Path, dt: float, rate_hz: float | None = None) -> list[
     try:
         table = pd.read_csv(path) if path.suffix == ".csv" else pd.read_parquet(path)
     except Exception as exc:  # not CSV/parquet at all, or cut short
-        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
-        raise GcpoError(f"fit_actuator.logs: '{path}' cannot be read ({first})") from None
+        raise GcpoError(f"fit_actuator.logs: '{path}' cannot be read ({first_line(exc)})") from None
     missing = [c for c in COLUMNS if c not in table.columns]
     if missing:
         raise GcpoError(

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from gcpo_cli.env.layout import obs_names
-from gcpo_cli.errors import GcpoError
+from gcpo_cli.errors import GcpoError, first_line
 from gcpo_cli.robot import JOINT_NAMES
 from gcpo_cli.runs import atomic_write, write_json
 
@@ -52,8 +52,7 @@ def load_dataset(path: str | Path, robot_digest: str) -> tuple[np.ndarray, np.nd
         meta = json.loads(meta_path.read_text())
         table = pd.read_parquet(path)
     except Exception as exc:  # a truncated parquet, a sidecar that is not JSON
-        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
-        raise GcpoError(f"reference dataset '{path}' cannot be read ({first})") from None
+        raise GcpoError(f"reference dataset '{path}' cannot be read ({first_line(exc)})") from None
     expected = columns()
     if list(table.columns) != expected:
         missing = [c for c in expected if c not in table.columns]

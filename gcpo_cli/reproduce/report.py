@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import pandas as pd
 
+from gcpo_cli.evaluate.report import markdown
 from gcpo_cli.reproduce.plan import Plan
 from gcpo_cli.runs import atomic_write
 
@@ -77,18 +78,6 @@ def evaluate_table(runs: Sequence[StepRun]) -> pd.DataFrame:
     return frame.reset_index()
 
 
-def markdown(frame: pd.DataFrame) -> str:
-    def cell(v: object) -> str:
-        if isinstance(v, float):
-            return "-" if v != v else f"{v:.4g}"
-        return str(v)
-
-    head = "| " + " | ".join(map(str, frame.columns)) + " |"
-    rule = "|" + "---|" * len(frame.columns)
-    body = ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
-    return "\n".join([head, rule, *body])
-
-
 def write_report(
     plan: Plan, runs: Sequence[StepRun], figures: Sequence[Sequence[Path]], out: Path, wall: float
 ) -> Path:
@@ -105,9 +94,9 @@ def write_report(
     ]
     by_stage = {s: [r for r in runs if r.stage == s] for s in ("train", "evaluate", "compare-sims")}
     if by_stage["train"]:
-        lines += ["## Training", "", markdown(train_table(by_stage["train"], plan.threshold)), ""]
+        lines += ["## Training", "", markdown(train_table(by_stage["train"], plan.threshold))]
     if by_stage["evaluate"]:
-        lines += ["## Evaluation", "", markdown(evaluate_table(by_stage["evaluate"])), ""]
+        lines += ["## Evaluation", "", markdown(evaluate_table(by_stage["evaluate"]))]
     for r in by_stage["compare-sims"]:
         for table in ("sims.md", "actuators.md"):
             lines += [f"## {r.id}: {table}", "", (r.run_dir / table).read_text().strip(), ""]
