@@ -1,28 +1,47 @@
 # gcpo gen-reference: run the trot controller over a command schedule (the paper's in_user)
-# and record the observation and the controller's action at every control step.
+# and record the observation and the controller's action at every control step, on the drives
+# the policy trains on (the actuator network: fit it first, gcpo fit-actuator), with DART's
+# injected noise.
 defaults:
   - base
   - controller: trot
   - _self_
   - experiment: null
   - debug: null
+  - override actuator: net   # the drives train uses; actuator=pd / sea for the analytic ones
 
 stage: gen-reference
+constraints:
+  eta: {enabled: false}      # only real falls end a reference episode (eta is a training device)
 gen_reference:
   name: trot                 # data/reference/<name>.parquet (+ .json); auto: trot-<config digest>
-  num_envs: 4
+  num_envs: 8
   workers: 1
   settle_s: 1.0              # excluded from the "settled" statistics at the start of a segment
   fall_cut_s: 0.25           # data this long before a fall is dropped with the fall
-  schedule:                  # segments run one after another, in every environment
-    - {command: [0.0, 0.0, 0.0], duration_s: 10.0}
-    - {command: [0.25, 0.0, 0.0], duration_s: 10.0}
-    - {command: [0.5, 0.0, 0.0], duration_s: 10.0}
-    - {command: [0.8, 0.0, 0.0], duration_s: 10.0}
-    - {command: [0.0, 0.3, 0.0], duration_s: 10.0}
-    - {command: [0.0, -0.3, 0.0], duration_s: 10.0}
-    - {command: [0.0, 0.0, 0.5], duration_s: 10.0}
-    - {command: [0.0, 0.0, -0.5], duration_s: 10.0}
+  action_noise:              # DART (Laskey et al. 2017): the trot acts through this noise, its
+    std: 0.05                # clean action stays the label; rad, on every joint target (0: off)
+    spread: constant         # constant: every env at std; linear: env i at std * i / (N - 1)
+    hold_steps: 1            # control steps each draw is held
+  schedule:                  # in every environment, one after another; restart: a fresh stance
+    - {command: [0.0, 0.0, 0.0], duration_s: 2.0}     # Each run starts standing and then walks:
+    - {command: [0.25, 0.0, 0.0], duration_s: 5.0}    # a clone of data where every command
+    - {command: [0.5, 0.0, 0.0], duration_s: 5.0}     # began from a fresh stance stood still
+    - {command: [0.0, 0.0, 0.0], duration_s: 2.0, restart: true}   # when a command came while it
+    - {command: [0.5, 0.0, 0.0], duration_s: 5.0}     # stood (measured). Runs restart after
+    - {command: [0.25, 0.0, 0.0], duration_s: 4.0}    # 0.8 m/s: the trot, perturbed, comes out
+    - {command: [0.0, 0.0, 0.0], duration_s: 2.0}     # of it 30-45 % slow.
+    - {command: [0.0, 0.0, 0.0], duration_s: 2.0, restart: true}
+    - {command: [0.8, 0.0, 0.0], duration_s: 5.0}
+    - {command: [0.8, 0.0, 0.0], duration_s: 5.0, restart: true}
+    - {command: [0.0, 0.0, 0.0], duration_s: 2.0, restart: true}
+    - {command: [0.0, 0.3, 0.0], duration_s: 5.0}
+    - {command: [0.0, 0.0, 0.0], duration_s: 2.0, restart: true}
+    - {command: [0.0, -0.3, 0.0], duration_s: 5.0}
+    - {command: [0.0, 0.0, 0.0], duration_s: 2.0, restart: true}
+    - {command: [0.0, 0.0, 0.5], duration_s: 4.0}
+    - {command: [0.0, 0.0, 0.0], duration_s: 2.0, restart: true}
+    - {command: [0.0, 0.0, -0.5], duration_s: 4.0}
   random_segments: 0         # extra segments with commands drawn from task.command ranges
   random_duration_s: 5.0
-  restart_each_segment: true # every segment starts from a fresh stance (its own episode)
+  restart_each_segment: false  # the default of a segment's restart (the first always restarts)

@@ -21,3 +21,10 @@ train:
   reference: data/reference/trot.parquet   # D for the guided updates (gcpo only): gcpo gen-reference
   checkpoint_every: 10              # policy iterations between checkpoints/last.pt
   export: false                     # also write TorchScript + ONNX of the final policy
+  eval:                             # deterministic evaluation into metrics.csv (rl/evaluation.py)
+    every: 10                       # policy iterations; 0: off
+    commands: [[0.25, 0.0, 0.0], [0.5, 0.0, 0.0], [0.8, 0.0, 0.0]]
+    seconds: 5.0                    # per episode; the nominal robot, no noise, eta off
+    settle_s: 2.0                   # the RMS counts from here
+    envs_per_command: 2
+    seed: 12345                     # the same start states at every evaluation

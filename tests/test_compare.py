@@ -17,7 +17,6 @@ from gcpo_cli.compare.gait import gait_summary
 from gcpo_cli.compare.task import ForwardSprint, forward_reward, state_names
 from gcpo_cli.env.layout import obs_names
 from gcpo_cli.rl.checkpoint import load_checkpoint, policy_from_checkpoint
-from gcpo_cli.rl.gae import discounted_returns
 from gcpo_cli.robot import JOINT_NAMES
 
 
@@ -49,16 +48,6 @@ def test_wrapper_slices_the_observation_and_scores_the_step():
     np.testing.assert_allclose(reward, expected, rtol=1e-5)
     assert (np.abs(info["torque"]).sum(axis=1) > 1).all()  # the torque term is not idle
     env.close()
-
-
-def test_discounted_returns_by_hand():
-    rewards = np.array([[1.0, 2.0], [1.0, 2.0], [1.0, 2.0]])
-    terminated = np.array([[False, False], [True, False], [False, False]])
-    truncated = np.zeros_like(terminated)
-    g = 0.5
-    got = discounted_returns(rewards, terminated, truncated, g)
-    # env 0: episode of two steps, then one unfinished step; env 1: one unfinished episode
-    np.testing.assert_allclose(got, [1 + g, 1.0, 2 * (1 + g + g * g)])
 
 
 def test_gait_summary_counts_duty_touchdowns_and_still_legs():

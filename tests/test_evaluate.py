@@ -50,18 +50,6 @@ def test_delay_line_applies_the_action_sent_exactly_k_steps_before():
     assert seen[:, 2].max() == 3
 
 
-def test_violation_percent_matches_a_hand_count():
-    qd = np.zeros((10, 2, 12))
-    qd[2, 0, 5] = 15.5  # over 15
-    qd[3, 0, [1, 7]] = -16.0  # two joints, one step
-    qd[4, 1, 0] = 15.0  # at the limit: not a violation
-    qd[9, 1, 11] = 20.0  # masked out below
-    mask = np.ones((10, 2), bool)
-    mask[9, 1] = False
-    assert metrics.violation_percent(qd, 15.0, mask) == pytest.approx(100 * 2 / 19)
-    assert np.isnan(metrics.violation_percent(qd, 15.0, np.zeros_like(mask)))
-
-
 def test_torque_bins_by_measured_forward_velocity():
     bins = metrics.torque_by_velocity(
         np.array([0.01, 0.05, 0.12, 0.31, -0.02]), np.array([10.0, 20.0, 30.0, 40.0, 5.0]), 0.1

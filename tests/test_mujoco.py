@@ -90,7 +90,7 @@ def test_pushes_hanging_and_randomisation_work_on_mujoco():
 
 def test_stages_run_on_mujoco(tmp_path):
     for stage in ("rollout", "gen-reference"):
-        res = gcpo(stage, "debug=smoke", "sim=mujoco", cwd=tmp_path)
+        res = gcpo(stage, "debug=smoke", "sim=mujoco", "actuator=sea", cwd=tmp_path)
         assert res.returncode == 0, res.stderr
     res = gcpo("train", "debug=smoke", "sim=mujoco", "actuator=sea", "algo=ppo", cwd=tmp_path)
     assert res.returncode == 0, res.stderr

@@ -22,8 +22,9 @@ def sweep_runs(cwd: Path, stage: str) -> dict[int, Path]:
 
 
 def metrics(run: Path) -> pd.DataFrame:
-    timings = ["wall_s", "steps_per_s", "collect_s", "update_s"]
-    return pd.read_csv(run / "metrics.csv").drop(columns=timings)
+    timings = ["wall_s", "steps_per_s", "collect_s", "update_s", "eval_s"]
+    frame = pd.read_csv(run / "metrics.csv")
+    return frame.drop(columns=[c for c in timings if c in frame])
 
 
 @pytest.mark.parametrize(
@@ -68,7 +69,11 @@ def test_resume_own_continues_in_the_same_run_directory(tmp_path):
     assert cut < len(pd.read_csv(full / "metrics.csv"))
     res = gcpo(*args, cwd=tmp_path)  # requeued
     assert res.returncode == 0, res.stderr
-    pd.testing.assert_frame_equal(metrics(job), metrics(full))
+    # the finished steps are kept as they were, the plan is finished (with fresh episodes from
+    # the cut on: simulator states are not checkpointed)
+    resumed, reference = metrics(job), metrics(full)
+    pd.testing.assert_frame_equal(resumed.iloc[:cut], reference.iloc[:cut])
+    assert resumed["plan_index"].tolist() == reference["plan_index"].tolist()
     assert f"resume: {job}" in (job / "resolved_config.yaml").read_text()
 
 

@@ -52,8 +52,9 @@ def test_fit_actuator_leaves_a_network_the_environment_runs_on(workdir):
 
 
 def metrics(run) -> pd.DataFrame:
-    timings = ["wall_s", "steps_per_s", "collect_s", "update_s"]
-    return pd.read_csv(run / "metrics.csv").drop(columns=timings)
+    timings = ["wall_s", "steps_per_s", "collect_s", "update_s", "eval_s"]
+    frame = pd.read_csv(run / "metrics.csv")
+    return frame.drop(columns=[c for c in timings if c in frame])
 
 
 def test_train_smoke_runs_all_phases_and_exports(workdir):
@@ -114,7 +115,10 @@ def test_evaluate_runs_on_the_trained_policy_and_its_run_directory(workdir):
     assert agent["label"] == "gcpo (pybullet, seed 5)"
 
 
-def test_ctrl_c_saves_and_resume_continues_exactly(workdir):
+def test_ctrl_c_saves_and_resume_finishes_the_plan_the_same_way_every_time(workdir):
+    """Ctrl-C keeps the finished steps; a resume carries them over, starts fresh episodes at
+    the cut (simulator states are not checkpointed; tests/test_rl.py checks that everything
+    else continues exactly) and finishes the plan; two resumes of one cut agree exactly."""
     # a longer plan than the smoke one, so that the run is still going when the signal lands
     # even on a loaded machine (at 9 plan steps it once finished first)
     args = ("debug=smoke", "seed=7", "algo.schedule.outer_iterations=10")
@@ -141,13 +145,20 @@ def test_ctrl_c_saves_and_resume_continues_exactly(workdir):
     assert proc.returncode == 130, err
     (cut,) = set(p.parent for p in (workdir / "outputs" / "train").glob("*/*/.hydra")) - before
     assert "resume=" in err and (cut / "checkpoints" / "last.pt").exists()
-    assert len(pd.read_csv(cut / "metrics.csv")) < len(pd.read_csv(full / "metrics.csv"))
-    res = gcpo("train", f"resume={cut}", cwd=workdir)
-    assert res.returncode == 0, res.stderr
-    (resumed,) = (
-        set(p.parent for p in (workdir / "outputs" / "train").glob("*/*/.hydra")) - before - {cut}
-    )
-    pd.testing.assert_frame_equal(metrics(resumed), metrics(full))
+    done = len(pd.read_csv(cut / "metrics.csv"))
+    assert done < len(pd.read_csv(full / "metrics.csv"))
+    resumed = []
+    for _ in range(2):
+        seen = set(p.parent for p in (workdir / "outputs" / "train").glob("*/*/.hydra"))
+        res = gcpo("train", f"resume={cut}", cwd=workdir)
+        assert res.returncode == 0, res.stderr
+        (new,) = set(p.parent for p in (workdir / "outputs" / "train").glob("*/*/.hydra")) - seen
+        resumed.append(metrics(new))
+    reference = metrics(full)
+    pd.testing.assert_frame_equal(resumed[0], resumed[1])
+    pd.testing.assert_frame_equal(resumed[0].iloc[:done], reference.iloc[:done])
+    assert resumed[0]["plan_index"].tolist() == reference["plan_index"].tolist()
+    assert resumed[0]["env_steps"].iloc[-1] == reference["env_steps"].iloc[-1]
 
 
 def test_train_refuses_missing_inputs(tmp_path):

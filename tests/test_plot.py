@@ -193,7 +193,25 @@ def test_kde_bandwidth_is_scotts_rule(rendered):
     n = entry["kde_samples"]
     assert n == 599 == entry["steps"]  # the fallen step is left out
     for joint in entry["joints"].values():
-        assert joint["n"] == n and joint["scott_factor"] == pytest.approx(n ** (-1 / 6))
+        inside = joint["n"]  # the KDE is fitted on the samples inside the axis range
+        assert n * 0.95 <= inside <= n and joint["scott_factor"] == pytest.approx(
+            inside ** (-1 / 6)
+        )
+
+
+def test_kde_axis_spans_the_bulk_and_counts_what_lies_outside(runs, rendered):
+    """The y-range is +-max(2 x limit, 99th percentile of |value|), not the outliers'."""
+    (sidecar,) = [p for p in rendered["kde"] if p.name == "kde_acceleration.json"]
+    meta = json.loads(sidecar.read_text())
+    traces = pd.read_parquet(runs["evaluate"][0] / "trot" / "constraints" / "traces.parquet")
+    kept = traces[~traces["fell"]]
+    values = np.abs(kept.filter(like="qdd_").to_numpy())
+    span = max(2 * 300.0, np.percentile(values, 99))
+    assert meta["y_range"] == pytest.approx([-span, span])
+    (entry,) = meta["runs"]
+    hand = 100.0 * (np.abs(kept["qdd_RH_KFE"]) > span).mean()
+    assert entry["joints"]["RH_KFE"]["outside_range_pct"] == pytest.approx(hand)
+    assert hand > 0  # the fixture's widest joint has samples beyond the bulk
 
 
 def test_scatter_share_is_a_hand_count(runs, rendered):

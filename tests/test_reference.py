@@ -10,7 +10,9 @@ import pytest
 
 from gcpo_cli.env.layout import obs_names
 from gcpo_cli.errors import GcpoError
-from gcpo_cli.reference.dataset import ACTION_COLUMNS, columns, load_dataset
+from gcpo_cli.reference.dataset import ACTION_COLUMNS, EXECUTED_COLUMNS, columns, load_dataset
+from gcpo_cli.robot import JOINT_NAMES
+from gcpo_cli.stages.gen_reference import ActionNoise, NoiseInjector
 from tests.conftest import trot_batch
 from tests.test_cli import gcpo, run_dirs
 
@@ -28,7 +30,7 @@ def test_trot_at_half_a_metre_per_second_moves_forward():
 @pytest.fixture(scope="module")
 def smoke_dataset(tmp_path_factory):
     cwd = tmp_path_factory.mktemp("genref")
-    res = gcpo("gen-reference", "debug=smoke", "gen_reference.name=smoke", cwd=cwd)
+    res = gcpo("gen-reference", "debug=smoke", "actuator=sea", "gen_reference.name=smoke", cwd=cwd)
     assert res.returncode == 0, res.stderr
     return cwd
 
@@ -91,6 +93,37 @@ def test_layout_and_robot_mismatch_are_refused(smoke_dataset, default_cfg, tmp_p
     ],
 )
 def test_bad_gen_reference_input_writes_nothing(tmp_path, arg, needle):
-    res = gcpo("gen-reference", arg, cwd=tmp_path)
+    res = gcpo("gen-reference", "actuator=sea", arg, cwd=tmp_path)
     assert res.returncode == 2 and needle in res.stderr, res.stderr
     assert not (tmp_path / "data").exists() and not (tmp_path / "outputs").exists()
+
+
+def test_noise_injection_by_hand():
+    """DART's noise: none at std 0; per-environment stds; held for hold_steps; its own stream."""
+    action = np.ones((3, 12))
+    off = NoiseInjector(ActionNoise(std=0.0), 3, seed=0)
+    assert off(action) is action
+    linear = NoiseInjector(ActionNoise(std=0.1, spread="linear"), 3, seed=0)
+    draws = np.stack([linear(action) - action for _ in range(4000)])
+    assert (draws[:, 0] == 0).all()  # the first environment runs clean
+    np.testing.assert_allclose(draws[:, 1:].std(axis=(0, 2)), [0.05, 0.1], rtol=0.05)
+    action = action[:2]
+    held = NoiseInjector(ActionNoise(std=0.1, hold_steps=3), 2, seed=1)
+    noise = [held(action) - action for _ in range(6)]
+    assert (noise[0] == noise[1]).all() and (noise[1] == noise[2]).all()
+    assert not (noise[2] == noise[3]).any() and (noise[3] == noise[5]).all()
+    again = NoiseInjector(ActionNoise(std=0.1, hold_steps=3), 2, seed=1)
+    np.testing.assert_array_equal(again(action) - action, noise[0])  # seeded
+
+
+def test_the_label_is_the_clean_action_and_the_drives_got_the_noisy_one(smoke_dataset):
+    """In the smoke dataset (std 0.05 rad by default): executed = label + noise of that std,
+    and the next observation's previous-action block holds the executed targets."""
+    table = pd.read_parquet(smoke_dataset / "data" / "reference" / "smoke.parquet")
+    label = table[ACTION_COLUMNS].to_numpy()
+    executed = table[EXECUTED_COLUMNS].to_numpy()
+    assert (executed - label).std() == pytest.approx(0.05, rel=0.05)
+    first = table[table["env"] == 0].sort_values("step")
+    previous = first[[f"action_t-1_{j}" for j in JOINT_NAMES]].to_numpy()[1:]
+    np.testing.assert_allclose(previous, first[EXECUTED_COLUMNS].to_numpy()[:-1], atol=1e-6)
+    assert np.abs(previous - first[ACTION_COLUMNS].to_numpy()[:-1]).mean() > 0.02

@@ -68,7 +68,7 @@ reproduce:
   about: a reference dataset, then a stage that reads a value of its summary
   minutes: 1
   steps:
-    reference: [gen-reference, debug=smoke, gen_reference.name=auto]
+    reference: [gen-reference, debug=smoke, actuator=sea, gen_reference.name=auto]
     layout: [env-info, "seed={reference:rows}"]
 """
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -126,7 +127,7 @@ def test_guided_update_reduces_the_error_and_consumes_the_pairs(rng):
     target = np.tanh(obs[:, :12]) * 0.3 + 0.1
     pool = ReferencePool(obs, target, rng)
     opt = torch.optim.Adam(pi.actor.parameters(), lr=1e-2)
-    p = GuidedParams(n_batch=10, lr=1e-2, entropy_decrease=0.2, min_log_std=-5)
+    p = GuidedParams(n_batch=10, lr=1e-2, entropy_decrease=0.2, min_log_std=-5, mode="literal")
     log_std = pi.log_std.detach().clone()
     out = guided_update(pi, opt, pool, it_max=2000, p=p)
     assert out["guided_pairs"] == 200 and len(pool) == 300
@@ -136,6 +137,36 @@ def test_guided_update_reduces_the_error_and_consumes_the_pairs(rng):
         tuple(r) for r in pool.obs[pool.remaining, :3].round(5).tolist()
     }
     assert len(used) == 200  # the used pairs are gone from D
+
+
+def test_fit_mode_keeps_whole_episodes_out_and_never_empties_the_set(rng):
+    """fit: it_max pair visits in minibatches over the training episodes; the held-out episodes
+    are never trained on, and their MSE is what is logged."""
+    pi = policy()
+    obs = rng.normal(0, 1, (600, OBS_DIM)).astype(np.float32)
+    target = np.tanh(obs[:, :12]) * 0.3 + 0.1
+    episodes = np.repeat(np.arange(20), 30)  # 20 episodes of 30 steps
+    pool = ReferencePool(obs, target, np.random.default_rng(0), episodes, val_fraction=0.1)
+    held = set(episodes[pool.val_idx].tolist())
+    assert len(held) == 2 and not held & set(episodes[pool.train_idx].tolist())
+    seen = []
+    original = pool.minibatch
+
+    def spy(size):
+        batch = original(size)
+        seen.extend(batch[0][:, 0].tolist())
+        return batch
+
+    pool.minibatch = spy
+    opt = torch.optim.Adam(pi.actor.parameters(), lr=3e-3)
+    p = GuidedParams(lr=3e-3, entropy_decrease=0.0, mode="fit", minibatch=64, val_fraction=0.1)
+    first = guided_update(pi, opt, pool, it_max=64 * 150, p=p)
+    assert first["guided_steps"] == 150 and first["guided_val_pairs"] == 60
+    assert first["guided_mse_val"] < 0.5 * first["guided_mse_before"]
+    assert not set(seen) & set(obs[pool.val_idx, 0].tolist())  # held-out pairs never visited
+    assert len(set(seen)) == len(pool.train_idx)  # every training pair, in passes
+    again = guided_update(pi, opt, pool, it_max=64 * 10, p=p)
+    assert again["guided_pairs"] == 640  # D is not used up
 
 
 def test_eta_discard_on_crafted_episodes():
@@ -171,8 +202,8 @@ def test_batch_drops_discarded_steps_and_penalises_the_last_kept_one():
     assert values.shape == (3,)
 
 
-def small_trainer(seed: int = 0, algo: str = "gcpo") -> Trainer:
-    env = make_batch(2, ("randomization=paper",))
+def small_trainer(seed: int = 0) -> Trainer:
+    env = make_batch(2, ("randomization=paper", "task.max_episode_steps=1000"))
     reference = np.random.default_rng(seed).normal(0, 1, (400, OBS_DIM)).astype(np.float32)
     pool = ReferencePool(reference, reference[:, 10:22] * 0.1, np.random.default_rng(seed))
     constraints = ConstraintParams(
@@ -192,7 +223,7 @@ def small_trainer(seed: int = 0, algo: str = "gcpo") -> Trainer:
         3e-4,
         constraints,
         Curriculum(0.1, 0.9, 0.3, 0.9),
-        GuidedParams(n_batch=4),
+        GuidedParams(n_batch=4, minibatch=32),
         pool,
         seed,
     )
@@ -231,26 +262,85 @@ def test_plan_is_alg1_unrolled():
     }
 
 
-def test_same_seed_same_iterations_and_resume_continues_exactly(tmp_path):
+def _same_rows(xs: list[dict], ys: list[dict]) -> None:
+    for x, y in zip(xs, ys, strict=True):
+        assert x.keys() == y.keys()
+        for k in x.keys() - {"collect_s", "update_s"}:  # timings differ run to run
+            assert x[k] == y[k] or (np.isnan(x[k]) and np.isnan(y[k])), k
+
+
+def test_same_seed_same_run():
     steps = plan(SCHEDULE, batch_steps=32)
-    a = small_trainer()
-    rows_a = run_plan(a, steps, len(steps))
+    _same_rows(
+        run_plan(small_trainer(), steps, len(steps)), run_plan(small_trainer(), steps, len(steps))
+    )
+
+
+def test_episodes_span_policy_iterations():
+    """No reset between rollouts: every environment's step counter runs on unless its episode
+    ended (the env's own autoreset restarts only those)."""
+    t = small_trainer()
+    t.collect()
+    after_one = t.env.steps.copy()
+    assert (after_one == 16).all()  # 16 steps each, from a reset
+    t.collect()
+    assert (t.env.steps == 32).all()  # the same episodes, 16 steps further
+    assert (t._length == 32).all()
+
+
+def test_discounted_return_of_an_episode_that_spans_rollouts():
+    """An episode's discounted return accumulates over the rollouts it spans (by hand, from
+    the stored rewards), and the statistic averages ended and still-running episodes."""
+    t = small_trainer()
+    t.env.cfg = dataclasses.replace(t.env.cfg, max_episode_steps=24)  # ends in rollout 2
+    gamma = t.ppo.gamma
+    t.collect()
+    first = t.rollout.rewards.copy()  # (16, 2)
+    discount = gamma ** np.arange(16)[:, None]
+    np.testing.assert_allclose(t._return, (first * discount).sum(0))
+    stats = t.collect()
+    second = t.rollout.rewards
+    assert t.rollout.truncated[7].all() and stats["episodes_ended"] == 2
+    whole = np.concatenate([first, second[:8]])  # the 24 steps of each ended episode
+    ended = (whole * gamma ** np.arange(24)[:, None]).sum(0)
+    running = (second[8:] * gamma ** np.arange(8)[:, None]).sum(0)  # the next 8 steps
+    assert stats["discounted_return"] == pytest.approx(np.mean([*ended, *running]))
+
+
+def test_resume_restores_everything_but_the_episodes(tmp_path):
+    """A resumed run starts fresh episodes at its resume point (simulator states are not
+    checkpointed); everything else continues exactly: it equals the uninterrupted run with its
+    environments reset at that point."""
+    steps = plan(SCHEDULE, batch_steps=32)
     b = small_trainer()
-    rows_b = run_plan(b, steps, 4)
+    run_plan(b, steps, 4)
     save_checkpoint(tmp_path / "mid.pt", b.state_dict(), ARCH, {}, {})
     payload = torch.load(tmp_path / "mid.pt", weights_only=True)
     c = small_trainer(seed=0)
     c.load_state_dict(payload["trainer"])
-    assert c.iteration == b.iteration and c.noise_scale == b.noise_scale
-    rows_c = run_plan(c, steps, len(steps))
-    for x, y in zip(rows_a, rows_b + rows_c, strict=True):
-        assert x.keys() == y.keys()
-        for k in x.keys() - {"collect_s", "update_s"}:  # timings differ run to run
-            assert x[k] == y[k] or (np.isnan(x[k]) and np.isnan(y[k])), k
-    for pa, pc in zip(a.policy.parameters(), c.policy.parameters(), strict=True):
-        torch.testing.assert_close(pa, pc, rtol=0, atol=0)
-    assert a.env_steps == c.env_steps and a.reward_scale == c.reward_scale
-    assert {r.get("hcppo_step") is not None for r in rows_a} == {True, False}
+    assert c.iteration == b.iteration and c.noise_scale == b.noise_scale and c._obs is None
+    b._obs = None  # what resuming means: the next rollout starts from a seeded reset
+    _same_rows(run_plan(b, steps, len(steps)), run_plan(c, steps, len(steps)))
+    for pb, pc in zip(b.policy.parameters(), c.policy.parameters(), strict=True):
+        torch.testing.assert_close(pb, pc, rtol=0, atol=0)
+    assert b.env_steps == c.env_steps and b.reward_scale == c.reward_scale
+
+
+def test_a_truncated_step_bootstraps_from_its_final_observation():
+    r = Rollout(3, 1, OBS_DIM, 12, 5)
+    gen = np.random.default_rng(4)
+    r.obs[:] = gen.normal(0, 1, r.obs.shape)
+    r.next_obs[:] = gen.normal(0, 1, r.next_obs.shape)
+    r.rewards[:] = 1.0
+    r.truncated[1, 0] = True  # a time limit after step 1; step 2 starts a new episode
+    pi = policy()
+    batch = make_ppo_batch(r, pi, gamma=0.5, lam=1.0, max_discard=10, terminal_reward=-1)
+    with torch.no_grad():
+        v = lambda o: float(pi.values(torch.as_tensor(o[None]))[0, 0])  # noqa: E731
+    ret = batch.returns[:, 0].numpy()
+    assert ret[1] == pytest.approx(1 + 0.5 * v(r.next_obs[1, 0]), rel=1e-5)  # V(final obs)
+    assert ret[0] == pytest.approx(1 + 0.5 * ret[1], rel=1e-5)
+    assert ret[2] == pytest.approx(1 + 0.5 * v(r.next_obs[2, 0]), rel=1e-5)  # the rollout's end
 
 
 def test_checkpoint_round_trip_and_exports_give_the_same_actions(tmp_path):

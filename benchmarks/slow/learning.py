@@ -1,129 +1,250 @@
-"""Learning benchmark (slow, not CI): gcpo vs cppo vs ppo on the forward-velocity task.
+"""Learning benchmark (slow, not CI): gcpo, cppo, ppo and rsl_rl's PPO at one budget.
 
-Every algorithm gets the same seed, the same environments (actuator network, the paper's
-randomisation, a constant 0.5 m/s forward command) and the same Alg. 1 schedule, hence the same
-environment-step budget (gcpo spends part of it on guided updates instead). From each run's
-metrics.csv: the environment steps until an iteration tracks 0.5 m/s with an RMS error <= 0.15
-m/s without a termination, and the last iteration's kappa violation rates (joint speed > 15
-rad/s, joint acceleration > 300 rad/s^2), measured on the training rollouts (stochastic policy,
-training noise). Writes curves (steps vs tracking error, reward, violation rates) to
-``<out>/learning.png`` and prints one JSON line.
+Every learner gets the same seed, the same environments (``experiment=walk``: forward commands
+0-0.8 m/s changed every 2.5 s, the actuator network, the paper's randomisation) and the same
+budget of environment steps in all (``--budget``, default 2 M). GCPO's teacher steps count: the
+DART reference data (``gcpo gen-reference`` on the same network) is paid out of its budget, so its
+Alg. 1 schedule is cut to what is left. Learning is read from the deterministic evaluations in
+each run's metrics.csv (``eval_*``, every 5 policy iterations: the nominal robot, no noise, η off,
+falls counted), never from training rollouts: steps to a settled forward RMS <= 0.15 m/s at every
+evaluated command with no fall, the final figures and the wall time. Then the best checkpoint of
+each learner and the trot controller go through ``gcpo evaluate scenario=tracking`` (8 episodes).
+Writes ``<out>/learning.png``, ``<out>/results.json`` and ``<out>/results.md``; prints one JSON
+line.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pandas as pd
 
+from gcpo_cli.config import compose
+from gcpo_cli.rl.algorithm import AlgParams, plan
+
 MACHINE = f"{platform.machine()} {os.cpu_count()} cores, {platform.python_version()}"
-TASK = ["task=forward", "task.command.forward=[0.5,0.5]"]
+THRESHOLD = 0.15
+EVAL_COMMANDS = ("0.25_0_0", "0.5_0_0", "0.8_0_0")
 
 
-def gcpo(cwd: Path, *args: str) -> None:
+def gcpo(cwd: Path, *args: str) -> float:
+    start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "gcpo_cli", *args], cwd=cwd, check=True)
+    return time.perf_counter() - start
 
 
-def steps_to_track(m: pd.DataFrame, threshold: float) -> int | None:
-    ok = m[(m["tracking_rms_forward"] <= threshold) & (m["terminations"] == 0)]
-    return int(ok["env_steps"].iloc[0]) if len(ok) else None
+def plan_steps(schedule: dict, algo: str, batch: int) -> int:
+    return sum(
+        math.ceil((1.0 - s.alpha) * schedule["c_max"] / batch) * batch
+        if s.phase == "a"
+        else math.ceil(schedule["c_max_hard"] / batch) * batch
+        for s in plan(AlgParams(name=algo, **schedule), batch)
+        if s.kind != "guided"
+    )
+
+
+def schedules(budget: int, teacher: int, seed: int) -> tuple[dict[str, dict], int]:
+    """Alg. 1's schedule per learner, sized to ``budget`` steps in all: gcpo keeps the
+    experiment's aCPPO phase and gets as many hCPPO iterations as the rest allows; cppo and ppo
+    run the same number of hCPPO iterations and a longer aCPPO phase (c_max scaled up)."""
+    cfg = compose("train", ["experiment=walk", f"seed={seed}"])
+    base = {k: cfg.algo.schedule[k] for k in cfg.algo.schedule}
+    batch = int(cfg.train.num_envs) * int(cfg.train.n_steps)
+    hard = math.ceil(base["c_max_hard"] / batch) * batch
+    soft_gcpo = plan_steps({**base, "hard_iterations": 0}, "gcpo", batch)
+    h = (budget - teacher - soft_gcpo) // hard
+    if h < 0:
+        raise SystemExit(f"budget {budget} is below the teacher's {teacher} + aCPPO {soft_gcpo}")
+    out = {"gcpo": {**base, "hard_iterations": int(h)}}
+    per_outer = (budget - h * hard) // base["outer_iterations"] // batch * batch
+    for algo in ("cppo", "ppo"):
+        out[algo] = {**base, "hard_iterations": int(h), "c_max": int(per_outer)}
+    return out, batch
+
+
+def steps_to_threshold(m: pd.DataFrame, offset: int) -> int | None:
+    rows = m[m["eval_rms_forward_max"].notna()]
+    ok = rows[(rows["eval_rms_forward_max"] <= THRESHOLD) & (rows["eval_falls"] == 0)]
+    return int(ok["env_steps"].iloc[0]) + offset if len(ok) else None
+
+
+def summary(m: pd.DataFrame, offset: int, wall: float) -> dict:
+    rows = m[m["eval_rms_forward_max"].notna()]
+    last = rows.iloc[-1]
+    best = rows.loc[(rows["eval_rms_forward_max"] + 1e3 * rows["eval_falls"]).idxmin()]
+    return {
+        "env_steps": int(m["env_steps"].iloc[-1]) + offset,
+        "wall_s": round(wall, 1),
+        "steps_to_rms_0.15_no_fall": steps_to_threshold(m, offset),
+        "final_eval": {c: round(float(last[f"eval_rms_forward_{c}"]), 4) for c in EVAL_COMMANDS},
+        "final_eval_falls": int(last["eval_falls"]),
+        "best_eval_rms_max": round(float(best["eval_rms_forward_max"]), 4),
+        "best_eval_at_steps": int(best["env_steps"]) + offset,
+        "final_eval_kappa_joint_acceleration_pct": round(
+            float(last["eval_kappa_joint_acceleration_pct"]), 3
+        ),
+        "final_eval_kappa_joint_speed_pct": round(float(last["eval_kappa_joint_speed_pct"]), 4),
+    }
+
+
+def tracking(cwd: Path, where: Path, net: Path, checkpoint: Path | None) -> dict:
+    agent = ["controller=trot"] if checkpoint is None else [f"checkpoint={checkpoint}"]
+    gcpo(
+        cwd,
+        "evaluate",
+        *agent,
+        "scenario=tracking",
+        f"actuator.path={net}",
+        "evaluate.episodes=8",
+        f"hydra.run.dir={where}",
+    )
+    name = "trot" if checkpoint is None else "policy"
+    frame = pd.read_csv(where / name / "tracking" / "summary.csv")
+    keep = [
+        "command_forward",
+        "command_lateral",
+        "command_yaw_rate",
+        "falls",
+        "rms_forward_settled",
+        "rms_lateral",
+        "rms_yaw_rate",
+        "two_feet_pct",
+        "violation_pct_joint_speed",
+        "violation_pct_joint_acceleration",
+    ]
+    return {"segments": frame[keep].round(4).to_dict("records")}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", type=Path, default=Path("outputs/bench/learning"))
     parser.add_argument("--net", type=Path, default=None, help="fitted actuator network (.pt)")
-    parser.add_argument("--algos", default="gcpo,cppo,ppo")
+    parser.add_argument("--algos", default="gcpo,cppo,ppo,rsl_rl")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--outer-iterations", type=int, default=16)
-    parser.add_argument("--c-max", type=int, default=128000)
-    parser.add_argument("--num-envs", type=int, default=64)
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--budget", type=int, default=2_000_000)
     args = parser.parse_args()
     out = args.out.resolve()
     out.mkdir(parents=True, exist_ok=True)
     net = args.net.resolve() if args.net else out / "data" / "actuator" / "anydrive.pt"
     if not net.exists():
         gcpo(out, "fit-actuator")
-    reference = out / "data" / "reference" / "forward.parquet"
+    reference = out / "data" / "reference" / "walk.parquet"
     if not reference.exists():
-        gcpo(
-            out,
-            "gen-reference",
-            "gen_reference.name=forward",
-            "gen_reference.num_envs=8",
-            "gen_reference.schedule=[{command:[0.5,0.0,0.0],duration_s:20.0}]",
-        )
-    results, curves = {}, {}
+        gcpo(out, "gen-reference", "gen_reference.name=walk", f"actuator.path={net}")
+    meta = json.loads(reference.with_suffix(".json").read_text())
+    n_envs = meta["config"]["gen_reference"]["num_envs"]
+    teacher = int(round(sum(s["duration_s"] for s in meta["schedule"]) / meta["control_dt"]))
+    teacher *= n_envs  # every step the teacher took, kept in the dataset or cut with a fall
+    plans, _ = schedules(args.budget, teacher, args.seed)
+    results: dict[str, dict] = {}
+    curves: dict[str, pd.DataFrame] = {}
     for algo in args.algos.split(","):
         run = out / "runs" / algo
-        gcpo(
-            out,
-            "train",
-            f"algo={algo}",
-            *TASK,
-            f"seed={args.seed}",
-            f"actuator.path={net}",
-            f"train.reference={reference}",
-            f"train.num_envs={args.num_envs}",
-            f"train.workers={args.workers}",
-            f"algo.schedule.outer_iterations={args.outer_iterations}",
-            f"algo.schedule.c_max={args.c_max}",
-            f"hydra.run.dir={run}",
-        )
+        offset = teacher if algo == "gcpo" else 0
+        if algo == "rsl_rl":
+            start = time.perf_counter()
+            subprocess.run(
+                [
+                    sys.executable,
+                    str(Path(__file__).with_name("rsl_rl_ppo.py")),
+                    "--out",
+                    str(run),
+                    "--net",
+                    str(net),
+                    "--seed",
+                    str(args.seed),
+                    "--budget",
+                    str(args.budget),
+                ],
+                cwd=out,
+                check=True,
+            )
+            wall = time.perf_counter() - start
+        else:
+            s = plans[algo]
+            wall = gcpo(
+                out,
+                "train",
+                "experiment=walk",
+                f"algo={algo}",
+                f"seed={args.seed}",
+                f"actuator.path={net}",
+                f"train.reference={reference}",
+                *(f"algo.schedule.{k}={v}" for k, v in s.items()),
+                f"hydra.run.dir={run}",
+            )
         m = pd.read_csv(run / "metrics.csv")
-        m = m[m["kind"] != "guided"]
-        curves[algo] = m
-        last = m.iloc[-1]
-        results[algo] = {
-            "env_steps": int(last["env_steps"]),
-            "wall_s": round(float(last["wall_s"]), 1),
-            "steps_to_track_0.15": steps_to_track(m, 0.15),
-            "final_tracking_rms_forward": round(float(last["tracking_rms_forward"]), 4),
-            "final_reward_mean": round(float(last["reward_mean"]), 4),
-            "final_violation_joint_speed": float(last["violation_rate_joint_speed"]),
-            "final_violation_joint_acceleration": float(last["violation_rate_joint_acceleration"]),
-            "final_terminations": int(last["terminations"]),
-        }
-    _plot(curves, out / "learning.png")
-    print(
-        json.dumps(
-            {
-                "benchmark": "learning",
-                "results": results,
-                "seed": args.seed,
-                "machine": MACHINE,
-                "figure": str(out / "learning.png"),
-            }
+        curves[algo] = m.assign(total_steps=m["env_steps"] + offset)
+        results[algo] = summary(m, offset, wall)
+        if algo == "gcpo":
+            results[algo]["teacher_steps"] = teacher
+        results[algo]["tracking"] = tracking(
+            out, out / "evaluate" / algo, net, run / "checkpoints" / "best.pt"
         )
-    )
+    results["trot"] = {"tracking": tracking(out, out / "evaluate" / "trot", net, None)}
+    _plot(curves, teacher, out / "learning.png")
+    line = {
+        "benchmark": "learning",
+        "budget": args.budget,
+        "results": results,
+        "seed": args.seed,
+        "machine": MACHINE,
+        "figure": str(out / "learning.png"),
+    }
+    (out / "results.json").write_text(json.dumps(line, indent=1))
+    (out / "results.md").write_text(_markdown(results))
+    print(json.dumps(line))
 
 
-def _plot(curves: dict[str, pd.DataFrame], path: Path) -> None:
+def _markdown(results: dict) -> str:
+    learners = [a for a in results if a != "trot"]
+    rows = ["| | " + " | ".join(learners) + " |", "|---|" + "---|" * len(learners)]
+    for key in (
+        "env_steps",
+        "wall_s",
+        "steps_to_rms_0.15_no_fall",
+        "final_eval",
+        "final_eval_falls",
+        "best_eval_rms_max",
+        "final_eval_kappa_joint_acceleration_pct",
+        "final_eval_kappa_joint_speed_pct",
+    ):
+        rows.append(f"| {key} | " + " | ".join(str(results[a].get(key)) for a in learners) + " |")
+    return "\n".join(rows) + "\n"
+
+
+def _plot(curves: dict[str, pd.DataFrame], teacher: int, path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     panels = [
-        ("tracking_rms_forward", "forward tracking RMS (m/s)"),
-        ("reward_mean", "reward / step"),
-        ("violation_rate_joint_speed", "joint speed violations"),
-        ("violation_rate_joint_acceleration", "joint acc. violations"),
+        ("eval_rms_forward_max", "worst settled forward RMS (m/s)"),
+        ("eval_falls", "falls in the evaluation"),
+        ("eval_kappa_joint_acceleration_pct", "κ |q̈| > 300 rad/s² (% steps)"),
+        ("reward_mean", "training reward / step"),
     ]
-    fig, axes = plt.subplots(1, 4, figsize=(16, 3.5))
+    fig, axes = plt.subplots(1, 4, figsize=(16, 3.6))
     for ax, (col, label) in zip(axes, panels, strict=True):
         for algo, m in curves.items():
-            ax.plot(m["env_steps"] / 1e6, m[col], label=algo)
-        ax.set(xlabel="environment steps (M)", ylabel=label)
-    axes[0].axhline(0.15, color="k", lw=0.5, ls="--")
+            rows = m[m[col].notna()] if col in m else m.iloc[:0]
+            ax.plot(rows["total_steps"] / 1e6, rows[col], label=algo, marker=".")
+        ax.set(xlabel="environment steps in all (M)", ylabel=label)
+    axes[0].axhline(THRESHOLD, color="k", lw=0.5, ls="--")
+    axes[0].set_ylim(0, 1.0)
+    for ax in axes:
+        ax.axvline(teacher / 1e6, color="grey", lw=0.5, ls=":")
     axes[0].legend()
+    fig.suptitle("deterministic evaluations during training (dotted: gcpo's teacher steps)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 

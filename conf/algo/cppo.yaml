@@ -3,3 +3,4 @@ defaults:
   - gcpo
   - _self_
 name: cppo
+norm_from_reference: false         # no reference set: the running normaliser of the rollouts

@@ -9,7 +9,8 @@ ppo:                                # gcpo_cli/rl/ppo.py, fields of PPOParams
   entropy_coef: 0.0                 # c2
   max_grad_norm: 1.0
   target_kl: 0.02
-  gamma: 0.99
+  gamma: 0.995                      # horizon 1/(1-gamma) = 200 steps = 0.5 s at 400 Hz: longer than
+                                    # a 0.3 s gait cycle (0.99 gave 0.25 s, shorter than one)
   lam: 0.95
   lr_schedule: adaptive             # or fixed; adaptive: /1.5 above 2 x target_kl, x1.5 below half
 schedule:                           # Alg. 1's inputs (gcpo_cli/rl/algorithm.py)
@@ -20,10 +21,19 @@ schedule:                           # Alg. 1's inputs (gcpo_cli/rl/algorithm.py)
   hard_iterations: 10               # H_h
   c_max_hard: 25600                 # c^h_max
 guided:                             # gcpo_cli/rl/guided.py, fields of GuidedParams
-  n_batch: 10
+  mode: fit                         # fit: to convergence in minibatches; literal: Alg. 1 as written
+  n_batch: 10                       # literal: full-batch steps per update
+  minibatch: 4096                   # fit: pairs per Adam step (it_max = alpha s_max pair visits)
+  val_fraction: 0.05                # fit: episodes of D held out for guided_mse_val
   lr: 1.0e-3
   entropy_decrease: 0.05            # log-std lowered after each guided update
   min_log_std: -2.5
+norm_from_reference: true           # gcpo: the observation normaliser stays D's (re-normalising on
+                                    # rollouts would change the imitated policy under it)
+critic_warmup: 0                    # first policy iterations that update only the critic
+exploration:                        # gcpo_cli/rl/trainer.py, Exploration
+  kind: white                       # white, or ar1: noise correlated over control steps
+  correlation: 0.0                  # ar1's beta = exp(-dt / tau)
 constraints:
   indicator: true                   # costs enter as violation indicators 1[C_i > 0] (README)
   zeta:                             # aCPPO penalty coefficients, per kappa term

@@ -7,12 +7,17 @@ height: 0.45               # m, desired base height
 raibert_gain: 0.1          # s, touchdown shift per m/s of velocity error
 stance_gain: 0.75          # stance speed per m/s of velocity error
 velocity_integral: 1.5     # 1/s, integral feedback on the velocity error
-integral_limit: 0.3        # m/s, bound on what the integral adds to the stance speed
+integral_limit: 0.6        # m/s, bound on what the integral adds to the stance speed; on the
+                           # drive models (k_p 48, lag) 0.3 left the trot 20-30 % slow
+                           # (0.17 / 0.43 / 0.65 m/s at 0.25 / 0.5 / 0.8), 0.6 reaches
+                           # 0.23 / 0.48 / 0.77 and changes nothing on the ideal PD
 attitude_gain: 1.5         # feet rotated against roll/pitch, per rad
 attitude_damping: 0.01     # s
 gravity_compensation: 0.3  # share of the weight fed forward through J^T F / k_p
 yaw_gain: 0.0              # stance turning per rad/s of yaw-rate error; 1.0 turns it the wrong way
 acceleration: 1.25         # m/s^2, ramp towards the commanded velocity
+stand_below: 0.05         # zero command, ramped command below this: stop stepping, all feet
+                           # down (0: step in place; a clone could not tell the two apart)
 centring_gain: 0.5         # touchdown shifted sideways against the feet's mean lateral drift (1.0: falls at 0.8 m/s)
 # Gain scheduling on the ramped forward command: the gains above up to slow_speed, these from
 # fast_speed on, blended between (the gains above bounce the robot off the ground at 0.8 m/s).
@@ -22,6 +27,6 @@ fast:
   stance_gain: 0.5
   raibert_gain: 0.05
   velocity_integral: 1.0
-  integral_limit: 0.2
+  integral_limit: 0.5
   attitude_damping: 0.0
   acceleration: 0.5

@@ -27,6 +27,7 @@ train:
   workers: 1
   n_steps: 32
   checkpoint_every: 2
+  eval: {every: 2, seconds: 0.3, settle_s: 0.1, envs_per_command: 1}
 algo:
   ppo: {epochs: 2, minibatches: 2}
   schedule:                # guided, guided, guided + 1 aCPPO, aCPPO x2, 1 hCPPO

@@ -21,7 +21,7 @@ reproduce:
   threshold: 0.15            # forward-tracking RMS [m/s] with no termination in the iteration
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
-    reference: [gen-reference, gen_reference.name=auto]
+    reference: [gen-reference, gen_reference.name=auto, "actuator.path={actuator:weights}"]
     gcpo: [train, experiment=guidance_ablation, algo=gcpo, "actuator.path={actuator:weights}",
            "train.reference={reference:dataset}"]
     cppo: [train, experiment=guidance_ablation, algo=cppo, "actuator.path={actuator:weights}"]

@@ -1,6 +1,7 @@
 # Track a commanded base velocity (forward, lateral, yaw rate), drawn once per episode.
 name: velocity
 max_episode_steps: 2000   # 5 s at 400 Hz; time-limit truncation, not termination
+resample_s: null          # null: one command per episode; else a new one every this many s
 command:
   forward: [-1.0, 1.0]    # m/s
   lateral: [-0.5, 0.5]    # m/s

@@ -68,6 +68,12 @@ class TrotParams:
     fast: dict[str, float] = field(default_factory=dict)
     slow_speed: float = 0.5  # m/s
     fast_speed: float = 0.8  # m/s
+    # Below this ramped command (every axis, m/s and rad/s) with a zero command, the clock stops
+    # at the next phase with all four feet down and the robot stands still; 0: always stepping.
+    # A trot that steps in place at a zero command teaches a clone that cannot tell standing
+    # still (where it ends up) from stepping (what the data shows): measured, such clones stood
+    # when a command came after a stop.
+    stand_below: float = 0.0
     name: str = "trot"  # the config group's option name (evaluate tells agents apart by it)
 
     def __post_init__(self) -> None:
@@ -171,7 +177,7 @@ class TrotController:
         self.v_int = np.clip(self.v_int + error[:, :2] * dt, -bound, bound)
         yaw_rate = self.v_ref[:, 2] + p.yaw_gain * error[:, 2]
 
-        self.phase = (self.phase + dt / p.period) % 1.0
+        self.phase = np.where(self._stepping(cmd), (self.phase + dt / p.period) % 1.0, self.phase)
         psi = self.leg_phase()
         stance = psi < p.duty
         lifted = self.stance & ~stance
@@ -218,6 +224,18 @@ class TrotController:
             share = p.gravity_compensation * self._load_share(psi)
             q = q + self._weight_offset(q, share, to_level)
         return q
+
+    def _stepping(self, cmd: np.ndarray) -> np.ndarray:
+        """(N,) whether the clock advances: always, unless stand_below is set, the command is
+        zero, the ramped command has fallen below stand_below and all four feet are down (the
+        pairs' stances overlap for duty - 0.5 of each half period)."""
+        if self.p.stand_below <= 0:
+            return np.ones(len(cmd), dtype=bool)
+        still = (np.abs(cmd).max(axis=1) == 0) & (
+            np.abs(self.v_ref).max(axis=1) < self.p.stand_below
+        )
+        all_down = (self.phase % 0.5) < (self.p.duty - 0.5)
+        return ~(still & all_down)
 
     def _load_share(self, psi: np.ndarray) -> np.ndarray:
         """Each foot's share of the weight, (N, 4): ramps in and out over the double-support

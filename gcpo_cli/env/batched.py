@@ -17,7 +17,7 @@ from gcpo_cli.env import constraints as C
 from gcpo_cli.env import rewards as R
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, REWARD_NAMES, RHO_NAMES, EnvConfig
 from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
-from gcpo_cli.env.randomize import EpisodeDraw, StepNoise, draw_episode
+from gcpo_cli.env.randomize import EpisodeDraw, StepNoise, draw_command, draw_episode
 from gcpo_cli.env.support import distance_to_support, zmp_cart_table
 from gcpo_cli.rotations import euler_to_quat, matrix_to_euler, to_body
 from gcpo_cli.sim.base import SimState
@@ -226,6 +226,11 @@ class BatchedANYmalEnv(VectorEnv):
             if terminated.any()
             else np.full(self.num_envs, "", dtype=object)
         )
+        command_now = self.command.copy()  # what this step's reward and base_twist answer
+        if cfg.resample_steps is not None:  # a new command mid-episode (task.resample_s)
+            due = (self.steps % cfg.resample_steps == 0) & ~(terminated | truncated)
+            for i in np.flatnonzero(due):
+                self.command[i] = draw_command(cfg, self._rngs[i])
         clean = self._observation()
         obs = (clean if obs_noise is None else clean + obs_noise).astype(np.float32)
         infos: dict[str, Any] = {
@@ -236,7 +241,7 @@ class BatchedANYmalEnv(VectorEnv):
             "torque": self.torque.copy(),
             "joint_target": self._filtered.copy(),  # what the actuator was asked to track
             "base_twist": clean[:, [4, 5, 9]],  # true forward, lateral velocity and yaw rate
-            "command": self.command.copy(),  # the command base_twist answers (before a reset)
+            "command": command_now,  # the command base_twist answers (before a reset)
             "contacts": s.foot_force > cfg.contact_threshold,
             "joint_position": s.q.copy(),  # true joint state, for evaluation traces
             "joint_velocity": s.qd.copy(),
@@ -267,8 +272,8 @@ class BatchedANYmalEnv(VectorEnv):
 
         raw = np.stack(
             [
-                R.linear_velocity(v_b, self.command),
-                R.angular_velocity(w_b, self.command),
+                R.linear_velocity(v_b, self.command, cfg.kernel_scales[0]),
+                R.angular_velocity(w_b, self.command, cfg.kernel_scales[1]),
                 R.torque(self.torque),
                 R.foot_acceleration(s.foot_vel, self._foot_vel_prev),
                 R.foot_slip(s.foot_vel, contact),

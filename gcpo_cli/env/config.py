@@ -229,8 +229,10 @@ class EnvConfig:
     constraints: Constraints
     reward_coefs: np.ndarray  # (7,)
     reward_curriculum: np.ndarray  # (7,) bool
+    kernel_scales: tuple[float, float]  # c of K(c e) for the linear and angular velocity terms
     curriculum_scale: float
     max_episode_steps: int
+    resample_steps: int | None  # a new command every this many steps within an episode
     command_low: np.ndarray
     command_high: np.ndarray
     initial_joint_noise: float
@@ -275,6 +277,13 @@ class EnvConfig:
             k_c,
             "k_c in [0, 1]",
         )
+        resample = task.get("resample_s")
+        require(
+            resample is None or (_number(resample) and resample > 0),
+            "task.resample_s",
+            resample,
+            "null (one command per episode) or a duration > 0 s",
+        )
         noise = task["initial_joint_noise"]
         require(_number(noise) and noise >= 0, "task.initial_joint_noise", noise, ">= 0 rad")
         return cls(
@@ -294,8 +303,15 @@ class EnvConfig:
             constraints=Constraints.from_config(cfg["constraints"]),
             reward_coefs=np.array([float(terms[n]["coef"]) for n in REWARD_NAMES]),
             reward_curriculum=np.array([bool(terms[n]["curriculum"]) for n in REWARD_NAMES]),
+            kernel_scales=tuple(
+                _positive(terms[n].get("kernel_scale", 1.0), f"reward.terms.{n}.kernel_scale")
+                for n in ("linear_velocity", "angular_velocity")
+            ),
             curriculum_scale=float(k_c),
             max_episode_steps=steps,
+            resample_steps=None
+            if resample is None
+            else max(1, int(round(resample / _positive(sim["control_dt"], "sim.control_dt")))),
             command_low=np.array(low),
             command_high=np.array(high),
             initial_joint_noise=float(noise),

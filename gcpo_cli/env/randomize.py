@@ -40,10 +40,15 @@ def draw_episode(cfg: EnvConfig, rng: np.random.Generator, noise_scale: float) -
     torque_scale = _uniform(rng, r.torque_scale, 1.0)
     k_damp = _uniform(rng, (1.0 - noise_scale / 4.0, 1.0) if r.actuator_damping else None, 1.0)
     control_dt = _uniform(rng, r.control_dt, cfg.control_dt)
-    command = rng.uniform(cfg.command_low, cfg.command_high)
+    command = draw_command(cfg, rng)
     noise = cfg.initial_joint_noise
     q0 = robot.nominal_q + rng.uniform(-noise, noise, 12)
     return EpisodeDraw(robot, gravity, torque_scale, k_damp, control_dt, command, q0)
+
+
+def draw_command(cfg: EnvConfig, rng: np.random.Generator) -> np.ndarray:
+    """(3,) a command from the task's ranges: forward, lateral, yaw rate."""
+    return rng.uniform(cfg.command_low, cfg.command_high)
 
 
 class StepNoise:

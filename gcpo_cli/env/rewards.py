@@ -15,17 +15,22 @@ def logistic_kernel(x: np.ndarray) -> np.ndarray:
     return 1.0 / (np.exp(x) + 2.0 + np.exp(-x))
 
 
-def linear_velocity(v_base: np.ndarray, command: np.ndarray) -> np.ndarray:
-    """K(v_base - V_lin): kernel of the base-frame velocity error's norm, V_lin = (Vx, Vy, 0)."""
+def linear_velocity(v_base: np.ndarray, command: np.ndarray, scale: float = 1.0) -> np.ndarray:
+    """K(c (v_base - V_lin)): kernel of the base-frame velocity error's norm, V_lin = (Vx, Vy, 0),
+    its argument scaled by c (``kernel_scale``; the paper leaves it open). Unscaled, a robot
+    standing under a 0.5 m/s command earns K(0.5) = 0.235 of the term's 0.25: walking adds
+    almost nothing. With c = 4 standing earns K(2) = 0.105 and the trot K(~0.6) = 0.23."""
     desired = np.concatenate([command[:, :2], np.zeros((len(command), 1))], axis=1)
-    return logistic_kernel(np.linalg.norm(v_base - desired, axis=1))
+    return logistic_kernel(scale * np.linalg.norm(v_base - desired, axis=1))
 
 
-def angular_velocity(w_base: np.ndarray, command: np.ndarray) -> np.ndarray:
-    """K(w_base - V_ang): kernel of the angular-velocity error's norm, V_ang = (0, 0, yaw rate)."""
+def angular_velocity(w_base: np.ndarray, command: np.ndarray, scale: float = 1.0) -> np.ndarray:
+    """K(c (w_base - V_ang)): kernel of the angular-velocity error's norm, V_ang = (0, 0, yaw
+    rate). A trotting body rocks at ~0.5 rad/s in roll and pitch, so a steep kernel here would
+    pay standing still; c stays 1 by default."""
     desired = np.zeros_like(w_base)
     desired[:, 2] = command[:, 2]
-    return logistic_kernel(np.linalg.norm(w_base - desired, axis=1))
+    return logistic_kernel(scale * np.linalg.norm(w_base - desired, axis=1))
 
 
 def torque(tau: np.ndarray) -> np.ndarray:

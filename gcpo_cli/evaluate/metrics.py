@@ -1,9 +1,11 @@
 """What an evaluation measures, as plain functions over per-step arrays (T, N, ...).
 
-The constraint figures follow the paper's "Constraint following": the share of control steps at
-which a hard limit (joint speed 15 rad/s, joint acceleration 300 rad/s^2) is exceeded. A step
-counts once however many of the 12 joints exceed the limit (the stricter reading: per joint
-sample it would be up to 12 times smaller).
+The constraint figures follow the paper's "Constraint following": the share of counted control
+steps at which each κ (hard) term is violated, by the one definition of
+:mod:`gcpo_cli.env.violations` (the step's κ cost C_i > 0, against the κ limits of the run's
+config: 15 rad/s and 300 rad/s^2 in the paper's). A step counts once however many of the 12
+joints exceed the limit. How often the η (termination) limits of joint speed and acceleration
+are passed is reported beside them as ``eta_pct_*``.
 """
 
 from __future__ import annotations
@@ -11,18 +13,13 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from gcpo_cli.env.config import KAPPA_NAMES
+from gcpo_cli.env.config import KAPPA_NAMES, Constraints
+from gcpo_cli.env.violations import ETA_JOINT_TERMS, eta_exceeded, kappa_violated
 from gcpo_cli.evaluate.runner import Batch
 from gcpo_cli.evaluate.scenario import Scenario
 from gcpo_cli.robot import JOINT_NAMES
 
 LEGS = ("LF", "RF", "LH", "RH")
-
-
-def violation_percent(values: np.ndarray, limit: float, mask: np.ndarray) -> float:
-    """Percent of the masked steps (T, N) at which any joint of ``values`` (T, N, J) has
-    |value| > ``limit``."""
-    return _percent((np.abs(values) > limit).any(axis=-1), mask)
 
 
 def _percent(flags: np.ndarray, mask: np.ndarray) -> float:
@@ -55,13 +52,13 @@ def torque_by_velocity(
     )
 
 
-def _derived(steps: dict, limits: dict) -> dict:
+def _derived(steps: dict, constraints: Constraints) -> dict:
     """Per-step figures (T, N) that every mask reuses."""
     return {
         "error": steps["twist"] - steps["command"],
         "forward": steps["twist"][..., 0],
-        "over_speed": (np.abs(steps["qd"]) > limits["joint_speed"]).any(-1),
-        "over_acc": (np.abs(steps["qdd"]) > limits["joint_acceleration"]).any(-1),
+        "kappa": kappa_violated(steps["costs"]),  # (T, N, 5)
+        "eta": eta_exceeded(steps["qd"], steps["qdd"], constraints),
         "contacts": steps["contacts"],
         "torque": np.abs(steps["torque"]).sum(-1),
     }
@@ -75,9 +72,13 @@ def _stats(d: dict, mask: np.ndarray, counted: np.ndarray) -> dict:
         "rms_lateral": rms(err[..., 1], mask),
         "rms_yaw_rate": rms(err[..., 2], mask),
         "mean_forward": float(d["forward"][mask].mean()) if mask.any() else np.nan,
-        "violation_pct_joint_speed": _percent(d["over_speed"], counted),
-        "violation_pct_joint_acceleration": _percent(d["over_acc"], counted),
+        **{
+            f"violation_pct_{name}": _percent(d["kappa"][..., j], counted)
+            for j, name in enumerate(KAPPA_NAMES)
+        },
+        **{f"eta_pct_{name}": _percent(d["eta"][name], counted) for name in ETA_JOINT_TERMS},
         "min_stance_legs": min_stance_legs(d["contacts"], counted),
+        "two_feet_pct": _percent(d["contacts"].sum(-1) >= 2, counted),
         "summed_torque_mean_nm": float(d["torque"][mask].mean()) if mask.any() else np.nan,
     }
 
@@ -97,12 +98,12 @@ def non_finite_episodes(steps: dict) -> np.ndarray:
 
 
 def tables(
-    batch: Batch, scenario: Scenario, limits: dict, settle: int, spawn: int
+    batch: Batch, scenario: Scenario, constraints: Constraints, settle: int, spawn: int
 ) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """(per-episode rows, per-(variant, segment) rows, per-variant rows) of one batch."""
     s = batch.steps
     dt = batch.dt
-    d = _derived(s, limits)
+    d = _derived(s, constraints)
     bad = non_finite_episodes(s)
     counted_all = s["since_spawn"] >= spawn
     episodes = []

@@ -9,6 +9,8 @@ import numpy as np
 import pandas as pd
 from rich.table import Table
 
+from gcpo_cli.env.config import KAPPA_NAMES
+from gcpo_cli.env.violations import ETA_JOINT_TERMS
 from gcpo_cli.evaluate.scenario import Scenario
 
 FORWARD = (0.5, 0.0, 0.0)  # the paper's protocol: 0.5 m/s forward for 10 s
@@ -47,15 +49,15 @@ def _headline(scenario: Scenario, summary: pd.DataFrame, variants: pd.DataFrame)
             name = ("rms_forward", "rms_lateral", "rms_yaw_rate")[axis]
             out[f"{name} @ {', '.join(f'{c:g}' for c in seg.command)}"] = float(row[name])
         out["falls"] = int(variants["falls"].sum())
+        pooled = variants.iloc[0]
+        for key in ("two_feet_pct", *(f"violation_pct_{n}" for n in KAPPA_NAMES)):
+            out[key] = float(pooled[key])
         return out
     if scenario.name == "constraints":
         pooled = variants.iloc[0]
-        for key in (
-            "violation_pct_joint_speed",
-            "violation_pct_joint_acceleration",
-            "min_stance_legs",
-            "summed_torque_mean_nm",
-        ):
+        keys = [f"violation_pct_{n}" for n in KAPPA_NAMES]
+        keys += [f"eta_pct_{n}" for n in ETA_JOINT_TERMS]
+        for key in (*keys, "min_stance_legs", "summed_torque_mean_nm"):
             out[key] = pooled[key]
         out["falls"] = int(variants["falls"].sum())
         return out
@@ -121,8 +123,8 @@ def combined(results: dict[str, dict[str, dict]], scenarios: dict[str, Scenario]
     return pd.DataFrame(rows)
 
 
-def rich_table(frame: pd.DataFrame, title: str) -> Table:
-    table = Table(title=title)
+def rich_table(frame: pd.DataFrame, title: str, caption: str | None = None) -> Table:
+    table = Table(title=title, caption=caption)
     for col in frame.columns:
         text = col in ("scenario", "title", "metric", "variant", "command")
         table.add_column(str(col), justify="left" if text else "right", overflow="fold")

@@ -71,7 +71,9 @@ def run_batch(
     advance: Callable[[int], None] = lambda n: None,
 ) -> Batch:
     n = len(variant_ids)
-    plain = {**plain, "task": {**plain["task"], "max_episode_steps": scenario.steps + 1}}
+    # the scenario sets the commands: a task that resamples them mid-episode would replace them
+    task = {**plain["task"], "max_episode_steps": scenario.steps + 1, "resample_s": None}
+    plain = {**plain, "task": task}
     env = make_vector_env(n, plain, workers=min(workers, n))
     agent = make_agent(n)
     rng = np.random.default_rng(seed)

@@ -6,6 +6,12 @@ over 0-0.8 m/s), steps of fallen robots left out. The KDE is scipy's Gaussian KD
 rule (factor n^(-1/6) in two dimensions) on at most ``KDE_SAMPLES`` steps drawn without
 replacement (seeded), so that evaluating it stays fast; the factor, the kernel covariance and n
 go to the figure's JSON. The violating share printed on a scatter panel is over every step.
+
+The KDE's y-axis spans the bulk, not the outliers: ±max(2 × κ limit, the ``BULK_PERCENTILE``-th
+percentile of |value| over every run and joint). Touchdown spikes reach ±4,000 rad/s², and an
+axis (and a Scott bandwidth) sized to them flattens every density to a line at zero, hiding how
+much mass lies near the limit, which is what the figure is for. The KDE is fitted on the sampled
+steps inside that range, and each panel prints the share of steps outside it.
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ from gcpo_cli.plot.figure import colour, save, styled
 from gcpo_cli.robot import JOINT_NAMES
 
 KDE_SAMPLES = 4000
+BULK_PERCENTILE = 99.0  # of |value|: the KDE's y-range (at least twice the κ limit)
 SCATTER_POINTS = 20000  # drawn per run and panel; the printed share uses every step
 QUANTITIES = {  # trace column prefix, axis label, kappa limit key in the run's config
     "velocity": ("qd", "joint velocity (rad/s)", "joint_speed"),
@@ -67,11 +74,23 @@ def violating_share(values: np.ndarray, limit: float) -> float:
     return float(100.0 * np.mean(np.abs(values) > limit)) if len(values) else float("nan")
 
 
+def bulk_range(frames: list[pd.DataFrame], prefix: str, limit: float) -> float:
+    """Half-height of the KDE's y-axis: the bulk of |value| over every run and joint, and at
+    least twice the limit so that the limit lines and what lies beyond them show."""
+    values = np.concatenate(
+        [np.abs(f[f"{prefix}_{j}"].to_numpy()) for f in frames for j in JOINT_NAMES]
+    )
+    bulk = float(np.percentile(values, BULK_PERCENTILE)) if len(values) else 0.0
+    return max(2.0 * limit, bulk)
+
+
 def kde(runs: list[Path], out: Path, fmt: str, scenario: str, seed: int = 0) -> list[Path]:
     written, data = [], _data(runs, scenario)
     for quantity, (prefix, label, limit_key) in QUANTITIES.items():
         limit = float(data[0][2][limit_key]["limit"])
+        span = bulk_range([frame for _, frame, _ in data], prefix, limit)
         meta = {"kind": "kde", "quantity": quantity, "scenario": scenario, "runs": []}
+        meta.update(y_range=[-span, span], bulk_percentile=BULK_PERCENTILE)
         with styled():
             fig, axes = _panels()
             for index, (agent, frame, _) in enumerate(data):
@@ -88,13 +107,14 @@ def kde(runs: list[Path], out: Path, fmt: str, scenario: str, seed: int = 0) -> 
                 }
                 c = colour(agent.key, index)
                 for k, joint in enumerate(JOINT_NAMES):
+                    outside = float(100.0 * np.mean(np.abs(frame[f"{prefix}_{joint}"]) > span))
                     xy = np.vstack([sample["base_forward_velocity"], sample[f"{prefix}_{joint}"]])
+                    xy = xy[:, np.abs(xy[1]) <= span]
                     est = gaussian_kde(xy, bw_method="scott")
-                    lo, hi = xy.min(axis=1), xy.max(axis=1)
+                    lo, hi = xy[0].min(), xy[0].max()
                     pad = 0.1 * (hi - lo) + 1e-6
                     gx, gy = np.meshgrid(
-                        np.linspace(lo[0] - pad[0], hi[0] + pad[0], 60),
-                        np.linspace(lo[1] - pad[1], hi[1] + pad[1], 60),
+                        np.linspace(lo - pad, hi + pad, 60), np.linspace(-span, span, 80)
                     )
                     dens = est(np.vstack([gx.ravel(), gy.ravel()])).reshape(gx.shape)
                     ax = _axis(axes, k)
@@ -106,22 +126,35 @@ def kde(runs: list[Path], out: Path, fmt: str, scenario: str, seed: int = 0) -> 
                         colors=c,
                         linewidths=0.8,
                     )
+                    ax.text(
+                        0.02,
+                        0.04 + 0.09 * index,
+                        f"{outside:.2g} % outside",
+                        transform=ax.transAxes,
+                        color=c,
+                        fontsize=7,
+                        va="bottom",
+                    )
                     entry["joints"][joint] = {
                         "scott_factor": float(est.factor),
                         "kernel_covariance": est.covariance.tolist(),
                         "n": int(est.n),
+                        "outside_range_pct": outside,
                     }
                 axes[0, 0].plot([], [], color=c, label=agent.label)
                 meta["runs"].append(entry)
             for k in range(12):
                 _axis(axes, k).axhline(limit, color="k", lw=0.5, ls=":")
                 _axis(axes, k).axhline(-limit, color="k", lw=0.5, ls=":")
+            axes[0, 0].set_ylim(-span, span)
             _finish(
                 fig,
                 axes,
                 label,
                 len(data),
-                f"KDE of {label} vs forward velocity (Scott's rule; dotted: κ limit)",
+                f"KDE of {label} vs forward velocity (Scott's rule, fitted inside the axis "
+                f"range ±{span:.3g} = max(2 × κ limit, {BULK_PERCENTILE:g}th percentile of "
+                "|value|); dotted: κ limit)",
             )
             written += save(fig, out, f"kde_{quantity}", fmt, meta)
     return written

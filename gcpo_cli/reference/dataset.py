@@ -1,7 +1,10 @@
 """Reference datasets on disk: named columns in the environment's order, checked on load.
 
 A dataset is ``<name>.parquet`` (one row per control step and environment: bookkeeping columns,
-the 109 observation columns named by ``env.layout.obs_names`` and the 12 action columns) plus
+the 109 observation columns named by ``env.layout.obs_names``, the 12 action columns a* — the
+label, the controller's clean joint targets — and the 12 ``executed_`` columns, the targets the
+drives actually got, a* plus the injected noise of DART when ``gen_reference.action_noise`` is
+on) plus
 ``<name>.json`` beside it (resolved config, robot digest, seed, schedule, statistics). Loading
 checks the columns and the robot digest against the environment, so a change of layout or robot
 fails with a message instead of silently training on the wrong numbers.
@@ -22,11 +25,12 @@ from gcpo_cli.runs import atomic_write, write_json
 
 META_COLUMNS = ["env", "episode", "step", "time_s", "segment"]
 ACTION_COLUMNS = [f"target_{j}" for j in JOINT_NAMES]
-LAYOUT_VERSION = 1
+EXECUTED_COLUMNS = [f"executed_{j}" for j in JOINT_NAMES]
+LAYOUT_VERSION = 2  # 2: the executed targets beside the labels
 
 
 def columns() -> list[str]:
-    return META_COLUMNS + obs_names() + ACTION_COLUMNS
+    return META_COLUMNS + obs_names() + ACTION_COLUMNS + EXECUTED_COLUMNS
 
 
 def write_dataset(path: Path, table: pd.DataFrame, sidecar: dict) -> None:
@@ -39,7 +43,9 @@ def write_dataset(path: Path, table: pd.DataFrame, sidecar: dict) -> None:
 
 
 def load_dataset(path: str | Path, robot_digest: str) -> tuple[np.ndarray, np.ndarray, dict]:
-    """(observations (T, 109), actions (T, 12), sidecar), checked against the environment."""
+    """(observations (T, 109), labels a* (T, 12), sidecar), checked against the environment.
+    The sidecar gets ``episode_keys`` (T,): one integer per (env, episode), so that a held-out
+    split can keep whole episodes apart."""
     path = Path(path)
     if not path.is_file():
         raise GcpoError(
@@ -75,6 +81,8 @@ def load_dataset(path: str | Path, robot_digest: str) -> tuple[np.ndarray, np.nd
     actions = table[ACTION_COLUMNS].to_numpy(dtype=np.float32)
     if not (np.isfinite(obs).all() and np.isfinite(actions).all()):
         raise GcpoError(f"reference dataset '{path}' contains NaN or Inf values")
+    keys = table["env"].to_numpy(np.int64) * 1_000_000 + table["episode"].to_numpy(np.int64)
+    meta["episode_keys"] = keys
     return obs, actions, meta
 
 

@@ -3,8 +3,6 @@
 Arrays are (T, N, ...) over rollout steps and environments. ``next_values`` holds V(s_{t+1})
 for every step; at a time-limit truncation it must be the value of the final observation of
 the finished episode (bootstrapping), and it is ignored at a termination, whose future is 0.
-``discounted_returns`` gives the average discounted episodic reward that the paper's reward
-curves show.
 """
 
 from __future__ import annotations
@@ -32,19 +30,3 @@ def gae(
         running = delta[t] + gamma * lam * cont[t] * running
         adv[t] = running
     return adv, adv + values
-
-
-def discounted_returns(
-    rewards: np.ndarray, terminated: np.ndarray, truncated: np.ndarray, gamma: float
-) -> np.ndarray:
-    """sum_t gamma^t r_t of every episode that starts inside a rollout (T, N) begun from reset;
-    the last, unfinished episode of each environment counts as far as it got."""
-    total, weight = np.zeros(rewards.shape[1]), np.ones(rewards.shape[1])
-    ended = []
-    for t in range(len(rewards)):  # over time; the environments as one array
-        total += weight * rewards[t]
-        weight *= gamma
-        done = terminated[t] | truncated[t]
-        ended += total[done].tolist()
-        total[done], weight[done] = 0.0, 1.0
-    return np.asarray(ended + total[weight != 1.0].tolist())

@@ -1,12 +1,24 @@
 """GuidedPolicyUpdate of Alg. 1: supervised steps towards the reference controller's actions.
 
-As Alg. 1 writes it: l_batch = it_max / n_batch state-action pairs (s, a*) are drawn from the
-reference set D; n_batch times, the policy's mean action on all of them is regressed onto a*
-(one Adam step on the sum of squared errors, averaged over the pairs); then the used pairs are
-removed from D. Once D is used up, guided updates do nothing. Afterwards the policy's log-std
-is lowered by ``entropy_decrease`` (not below ``min_log_std``): the paper found that without it
-"the policy search still preferred exploration". The observation normaliser first takes in the
-reference states, which are states of the same MDP.
+Two readings, chosen by ``algo.guided.mode``:
+
+``literal`` — Alg. 1 as written: l_batch = it_max / n_batch state-action pairs (s, a*) are drawn
+from the reference set D; n_batch times, the policy's mean action on all of them is regressed
+onto a* (one Adam step on the sum of squared errors, averaged over the pairs); then the used
+pairs are removed from D, and once D is used up guided updates do nothing. Measured here, this
+barely imitates: a whole default run made 400 Adam steps, each pair was used in 10 of them.
+
+``fit`` (default) — the same objective fitted to convergence: it_max = alpha s_max counts pair
+visits, spent as minibatch Adam steps (``minibatch`` pairs each) over shuffled passes through
+D's training part; D is never emptied, so every outer iteration of Alg. 1 pulls the policy back
+to the teacher with the weight alpha. Whole episodes (``val_fraction`` of them) are held out
+and their MSE is logged after every update (``guided_mse_val``): imitation is judged on states
+the fit did not see.
+
+Either way the policy's log-std is lowered by ``entropy_decrease`` afterwards (not below
+``min_log_std``): the paper found that without it "the policy search still preferred
+exploration"; and the observation normaliser first takes in the reference states, which are
+states of the same MDP.
 """
 
 from __future__ import annotations
@@ -16,37 +28,104 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from gcpo_cli.errors import require
 from gcpo_cli.rl.policy import ActorCritic
+
+MODES = ("literal", "fit")
 
 
 @dataclass(frozen=True)
 class GuidedParams:
-    n_batch: int = 10  # rounds of supervised steps per guided update
+    n_batch: int = 10  # literal: rounds of supervised steps per guided update
     lr: float = 1e-3
     entropy_decrease: float = 0.05  # subtracted from every log-std after each guided update
     min_log_std: float = -2.5
+    mode: str = "fit"  # literal (Alg. 1 as written) or fit (to convergence; module docstring)
+    minibatch: int = 4096  # fit: pairs per Adam step
+    val_fraction: float = 0.05  # fit: share of D's episodes held out for the logged MSE
+
+    def __post_init__(self) -> None:
+        require(self.mode in MODES, "algo.guided.mode", self.mode, f"one of {list(MODES)}")
+        require(self.minibatch >= 1, "algo.guided.minibatch", self.minibatch, "an integer >= 1")
+        require(
+            0 <= self.val_fraction < 1,
+            "algo.guided.val_fraction",
+            self.val_fraction,
+            "a fraction in [0, 1)",
+        )
 
 
 class ReferencePool:
-    """The reference set D: (s, a*) pairs, drawn without replacement."""
+    """The reference set D: (s, a*) pairs, drawn without replacement (``literal``), or visited in
+    shuffled passes over its training part with held-out episodes (``fit``)."""
 
-    def __init__(self, obs: np.ndarray, actions: np.ndarray, rng: np.random.Generator) -> None:
+    def __init__(
+        self,
+        obs: np.ndarray,
+        actions: np.ndarray,
+        rng: np.random.Generator,
+        episodes: np.ndarray | None = None,
+        val_fraction: float = 0.0,
+    ) -> None:
         self.obs, self.actions = obs.astype(np.float32), actions.astype(np.float32)
-        self.remaining = rng.permutation(len(obs))
+        self.rng = rng
+        val = np.zeros(len(obs), dtype=bool)
+        if episodes is not None and val_fraction > 0:
+            keys = np.unique(episodes)
+            held = rng.choice(keys, max(1, int(round(val_fraction * len(keys)))), replace=False)
+            val = np.isin(episodes, held) if len(keys) > 1 else val
+        self.train_idx, self.val_idx = np.flatnonzero(~val), np.flatnonzero(val)
+        self.remaining = rng.permutation(self.train_idx)  # literal: what is left of D
+        self.order = rng.permutation(self.train_idx)  # fit: the current pass
+        self.cursor = 0
 
     def __len__(self) -> int:
         return len(self.remaining)
 
     def take(self, count: int) -> tuple[np.ndarray, np.ndarray]:
-        """Up to ``count`` pairs, removed from the pool."""
+        """Up to ``count`` pairs, removed from the pool (literal)."""
         used, self.remaining = self.remaining[:count], self.remaining[count:]
         return self.obs[used], self.actions[used]
 
-    def state(self) -> torch.Tensor:
-        return torch.as_tensor(self.remaining)
+    def minibatch(self, size: int) -> tuple[np.ndarray, np.ndarray]:
+        """The next ``size`` pairs of the current shuffled pass (fit); a new pass when done."""
+        if self.cursor + size > len(self.order):
+            self.order, self.cursor = self.rng.permutation(self.train_idx), 0
+        used = self.order[self.cursor : self.cursor + size]
+        self.cursor += len(used)
+        return self.obs[used], self.actions[used]
 
-    def restore(self, remaining: torch.Tensor) -> None:
-        self.remaining = remaining.numpy().copy()
+    def held_out(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.obs[self.val_idx], self.actions[self.val_idx]
+
+    def state(self) -> dict:
+        return {
+            "remaining": torch.as_tensor(self.remaining),
+            "order": torch.as_tensor(self.order),
+            "cursor": self.cursor,
+            "rng": self.rng.bit_generator.state,
+        }
+
+    def restore(self, state: dict) -> None:
+        self.remaining = state["remaining"].numpy().copy()
+        self.order = state["order"].numpy().copy()
+        self.cursor = int(state["cursor"])
+        self.rng.bit_generator.state = state["rng"]
+
+
+def _mse(policy: ActorCritic, obs: torch.Tensor, target: torch.Tensor) -> float:
+    if len(obs) == 0:
+        return float("nan")
+    with torch.no_grad():
+        return float(((policy.mean(obs) - target) ** 2).sum(-1).mean())
+
+
+def _step(policy: ActorCritic, optimizer, obs: torch.Tensor, target: torch.Tensor) -> float:
+    loss = ((policy.mean(obs) - target) ** 2).sum(-1).mean()
+    optimizer.zero_grad()
+    loss.backward()
+    optimizer.step()
+    return float(loss.detach())
 
 
 def guided_update(
@@ -56,28 +135,54 @@ def guided_update(
     it_max: int,
     p: GuidedParams,
 ) -> dict[str, float]:
-    """One GuidedPolicyUpdate(theta, D, it_max, n_batch); returns the MSE before and after."""
+    """One GuidedPolicyUpdate(theta, D, it_max, n_batch); returns the MSEs before and after."""
+    if p.mode == "literal":
+        stats = _literal(policy, optimizer, pool, it_max, p)
+    else:
+        stats = _fit(policy, optimizer, pool, it_max, p)
+    if stats["guided_pairs"] > 0:
+        with torch.no_grad():
+            policy.log_std.sub_(p.entropy_decrease).clamp_(min=p.min_log_std)
+    return stats
+
+
+def _literal(policy, optimizer, pool, it_max, p) -> dict[str, float]:
     obs_np, act_np = pool.take(int(it_max) // p.n_batch)
     if len(obs_np) == 0:
         return {"guided_pairs": 0.0, "guided_mse_before": np.nan, "guided_mse_after": np.nan}
     obs, target = torch.as_tensor(obs_np), torch.as_tensor(act_np)
     policy.norm.update(obs)
-
-    def mse() -> float:
-        with torch.no_grad():
-            return float(((policy.mean(obs) - target) ** 2).sum(-1).mean())
-
-    before = mse()
+    before = _mse(policy, obs, target)
     for _ in range(p.n_batch):
-        loss = ((policy.mean(obs) - target) ** 2).sum(-1).mean()
-        optimizer.zero_grad()
-        loss.backward()
-        optimizer.step()
-    with torch.no_grad():
-        policy.log_std.sub_(p.entropy_decrease).clamp_(min=p.min_log_std)
+        _step(policy, optimizer, obs, target)
     return {
         "guided_pairs": float(len(obs)),
+        "guided_steps": float(p.n_batch),
         "guided_mse_before": before,
-        "guided_mse_after": mse(),
+        "guided_mse_after": _mse(policy, obs, target),
         "reference_left": float(len(pool)),
+    }
+
+
+def _fit(policy, optimizer, pool, it_max, p) -> dict[str, float]:
+    steps = int(np.ceil(int(it_max) / p.minibatch))
+    if steps == 0 or len(pool.train_idx) == 0:
+        return {"guided_pairs": 0.0, "guided_mse_before": np.nan, "guided_mse_after": np.nan}
+    if pool.cursor == 0 and policy.norm.count < 1:  # the first update: D's states, once
+        policy.norm.update(torch.as_tensor(pool.obs[pool.train_idx]))
+    val_obs, val_act = (torch.as_tensor(a) for a in pool.held_out())
+    before = _mse(policy, val_obs, val_act)
+    losses = []
+    for _ in range(steps):
+        obs, target = (torch.as_tensor(a) for a in pool.minibatch(p.minibatch))
+        losses.append(_step(policy, optimizer, obs, target))
+    tail = losses[-max(1, len(losses) // 10) :]
+    return {
+        "guided_pairs": float(steps * p.minibatch),
+        "guided_steps": float(steps),
+        "guided_mse_before": before,
+        "guided_mse_after": _mse(policy, val_obs, val_act),
+        "guided_mse_train": float(np.mean(tail)),  # the last tenth of the update's minibatches
+        "guided_mse_val": _mse(policy, val_obs, val_act),
+        "guided_val_pairs": float(len(val_obs)),
     }

@@ -106,8 +106,11 @@ def update(
     p: PPOParams,
     zeta: torch.Tensor,
     generator: torch.Generator,
+    critic_only: bool = False,
 ) -> dict[str, float]:
-    """Epochs of minibatch Adam steps with KL early stopping; mean of each term."""
+    """Epochs of minibatch Adam steps with KL early stopping; mean of each term. With
+    ``critic_only`` only the value loss is minimised (the actor and log-std stay as they are)
+    and the learning rate is not adapted."""
     n = len(b.obs)
     size = max(1, n // p.minibatches)
     sums: dict[str, float] = {}
@@ -117,20 +120,21 @@ def update(
         for start in range(0, n - size + 1, size):
             terms = loss_terms(policy, b, order[start : start + size], p, zeta)
             optimizer.zero_grad()
-            terms["loss"].backward()
+            (terms["value_loss"] if critic_only else terms["loss"]).backward()
             require_finite_gradients(policy)
             nn.utils.clip_grad_norm_(policy.parameters(), p.max_grad_norm)
             optimizer.step()
             for k, v in terms.items():
                 sums[k] = sums.get(k, 0.0) + float(v.detach())
             count += 1
-            if float(terms["approx_kl"]) > 1.5 * p.target_kl:
+            if float(terms["approx_kl"]) > 1.5 * p.target_kl and not critic_only:
                 stopped = True
                 break
         if stopped:
             break
     out = {k: v / max(count, 1) for k, v in sums.items()}
-    adapt_lr(optimizer, out["approx_kl"], p)
+    if not critic_only:
+        adapt_lr(optimizer, out["approx_kl"], p)
     out["kl_stopped"] = float(stopped)
     out["lr"] = float(optimizer.param_groups[0]["lr"])
     out["minibatch_steps"] = float(count)

@@ -2,10 +2,16 @@
 
 ``policy_optimization(kind)`` is one iteration of PolicyOptimization: a rollout of
 ``n_steps`` (the paper's l_episode) in every environment, the eta discard, GAE, and an update
-with PPO, aCPPO or hCPPO. Each rollout starts from freshly reset environments seeded by the run
-seed and the iteration number, so a run resumed from a checkpoint continues exactly as the
-uninterrupted run would. ``guided(it_max)`` is one GuidedPolicyUpdate. ``state_dict`` holds what
+with PPO, aCPPO or hCPPO. ``guided(it_max)`` is one GuidedPolicyUpdate. ``state_dict`` holds what
 a checkpoint needs: networks, optimisers, normaliser, curriculum, counters, RNG states.
+
+Environments persist across policy iterations: a rollout continues every episode where the last
+one stopped, and an episode ends only by a termination or a time-limit truncation (which
+bootstraps from the critic). Only the first rollout of a run (or of a resumed run) resets them,
+seeded by the run seed and the iteration number: a resumed run starts fresh episodes at its
+resume point (the simulators' states are not checkpointed), and an uninterrupted run is
+deterministic under its seed. Before, every iteration reset every environment, so no episode
+outlived a rollout (0.5 s) and the policy never saw a steady gait.
 """
 
 from __future__ import annotations
@@ -18,8 +24,9 @@ import torch
 
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES
 from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM, obs_names
+from gcpo_cli.env.violations import kappa_rates, kappa_violated
+from gcpo_cli.errors import require
 from gcpo_cli.rl.finite import require_finite
-from gcpo_cli.rl.gae import discounted_returns
 from gcpo_cli.rl.guided import GuidedParams, ReferencePool, guided_update
 from gcpo_cli.rl.policy import ActorCritic
 from gcpo_cli.rl.ppo import PPOParams, backtrack, constraint_surrogate, update
@@ -49,6 +56,29 @@ class Curriculum:
     reward_exponent: float
 
 
+@dataclass(frozen=True)
+class Exploration:
+    """How actions are sampled around the policy's mean during rollouts.
+
+    ``white``: independent N(0, sigma^2) every control step. ``ar1``: the same marginal
+    N(0, sigma^2), but correlated in time, e_t = beta e_{t-1} + sqrt(1 - beta^2) xi_t, so that
+    at 400 Hz the noise moves the legs instead of being filtered away by the drives (or
+    exciting them at 200 Hz); beta = exp(-dt / tau). PPO's ratios use the marginal density in
+    both cases (the usual approximation for coloured exploration noise)."""
+
+    kind: str = "white"
+    correlation: float = 0.0  # beta of ar1
+
+    def __post_init__(self) -> None:
+        require(self.kind in ("white", "ar1"), "algo.exploration.kind", self.kind, "white or ar1")
+        require(
+            0 <= self.correlation < 1,
+            "algo.exploration.correlation",
+            self.correlation,
+            "beta in [0, 1)",
+        )
+
+
 class Trainer:
     def __init__(
         self,
@@ -62,11 +92,22 @@ class Trainer:
         guided: GuidedParams,
         pool: ReferencePool | None,
         seed: int,
+        exploration: Exploration | None = None,
+        critic_warmup: int = 0,
+        norm_from_reference: bool = False,
     ) -> None:
         self.env, self.policy, self.n_steps = env, policy, n_steps
         self.ppo, self.c, self.curriculum, self.guided_params = ppo, constraints, curriculum, guided
         self.pool = pool
         self.seed = seed
+        self.exploration = exploration or Exploration()
+        # the first policy iterations of a run update only the critic (for gcpo: on the imitated
+        # policy's own rollouts): a critic that starts from nothing would otherwise pull the
+        # imitated policy off its gait
+        self.critic_warmup = critic_warmup
+        # keep the normaliser of the reference states: renormalising on rollout states (other
+        # commands, other noise) would change the imitated policy's function under it
+        self.norm_from_reference = norm_from_reference and pool is not None
         self.optimizer = torch.optim.Adam(policy.parameters(), lr=lr)
         self.guided_optimizer = torch.optim.Adam(policy.actor.parameters(), lr=guided.lr)
         self.generator = torch.Generator().manual_seed(seed)
@@ -76,30 +117,52 @@ class Trainer:
         self.plan_index = 0  # position in the unrolled Alg. 1 (see algorithm.plan)
         self.obs_dim = int(env.single_observation_space.shape[0])  # 109, or a task's own state
         self.obs_names = obs_names() if self.obs_dim == OBS_DIM else ()
-        self.rollout = Rollout(n_steps, env.num_envs, self.obs_dim, ACTION_DIM, len(KAPPA_NAMES))
+        n = env.num_envs
+        self.rollout = Rollout(n_steps, n, self.obs_dim, ACTION_DIM, len(KAPPA_NAMES))
+        self._obs: np.ndarray | None = None  # the environments' current observations
+        self._noise = torch.zeros(n, ACTION_DIM)
+        self._length = np.zeros(n)  # steps into each running episode
+        self._return = np.zeros(n)  # its discounted return so far ...
+        self._discount = np.ones(n)  # ... and gamma^length
 
     # -- PolicyOptimization -------------------------------------------------------------------
+    def _start_episodes(self) -> np.ndarray:
+        """Reset every environment: at a run's (or a resumed run's) first rollout only."""
+        obs, _ = self.env.reset(seed=self.seed * 100_003 + self.iteration)
+        self._length[:], self._return[:], self._discount[:] = 0.0, 0.0, 1.0
+        self._noise = self._draw_noise(torch.zeros_like(self._noise), np.ones(len(obs), bool))
+        return obs
+
+    def _draw_noise(self, previous: torch.Tensor, fresh: np.ndarray) -> torch.Tensor:
+        xi = torch.randn(previous.shape, generator=self.generator)
+        if self.exploration.kind == "white":
+            return xi
+        beta = self.exploration.correlation
+        noise = beta * previous + np.sqrt(1 - beta**2) * xi
+        start = torch.as_tensor(fresh)
+        noise[start] = xi[start]  # a new episode starts from the stationary distribution
+        return noise
+
     def collect(self) -> dict[str, float]:
         """One rollout of n_steps in every environment; returns its episode statistics."""
-        env, r, n = self.env, self.rollout, self.env.num_envs
+        env, r = self.env, self.rollout
         env.set_curriculum(self.noise_scale, self.reward_scale)
-        obs, _ = env.reset(seed=self.seed * 100_003 + self.iteration)
+        obs = self._start_episodes() if self._obs is None else self._obs
         require_finite("the observations", obs, self.obs_names)
         sums = {"reward_terms": {}, "eta": np.zeros(len(ETA_NAMES))}
         twist_err = np.zeros(3)
-        ended_lengths, length = [], np.zeros(n)
+        ended_lengths, ended_returns = [], []
+        gamma = self.ppo.gamma
+        std = self.policy.log_std.exp().detach()
         for t in range(self.n_steps):
             with torch.no_grad():
                 mean = self.policy.mean(torch.as_tensor(obs))
-                action = (
-                    mean
-                    + self.policy.log_std.exp() * torch.randn(mean.shape, generator=self.generator)
-                ).numpy()
+                action = (mean + std * self._noise).numpy()
             next_obs, reward, terminated, truncated, info = env.step(action)
             require_finite("the observations", next_obs, self.obs_names)  # before it is acted on
             require_finite("the rewards", reward)
             require_finite("the costs", info["costs"], KAPPA_NAMES)  # before 1[C > 0] hides a NaN
-            costs = info["costs"] > 0 if self.c.indicator else info["costs"]
+            costs = kappa_violated(info["costs"]) if self.c.indicator else info["costs"]
             done = terminated | truncated
             final = next_obs
             if done.any():  # the ended episodes' last observations bootstrap their values
@@ -110,24 +173,30 @@ class Trainer:
                 sums["reward_terms"][k] = sums["reward_terms"].get(k, 0.0) + float(np.mean(v))
             sums["eta"] += info["eta"][terminated].sum(axis=0)
             twist_err += np.mean((info["base_twist"] - info["command"]) ** 2, axis=0)
-            length += 1
-            ended_lengths += length[done].tolist()
-            length[done] = 0
+            self._return += self._discount * reward
+            self._discount *= gamma
+            self._length += 1
+            ended_lengths += self._length[done].tolist()
+            ended_returns += self._return[done].tolist()
+            self._length[done], self._return[done], self._discount[done] = 0.0, 0.0, 1.0
+            self._noise = self._draw_noise(self._noise, done)
             obs = next_obs
-        self.env_steps += self.n_steps * n
+        self._obs = obs
+        self.env_steps += self.n_steps * env.num_envs
         stats = {f"reward_{k}": v / self.n_steps for k, v in sums["reward_terms"].items()}
         stats.update({f"eta_{k}": float(c) for k, c in zip(ETA_NAMES, sums["eta"], strict=True)})
         stats["reward_mean"] = float(r.rewards.mean())
-        returns = discounted_returns(r.rewards, r.terminated, r.truncated, self.ppo.gamma)
-        stats["discounted_return"] = float(returns.mean())  # per episode begun in the rollout
+        # the average discounted return of the episodes that ended in this rollout (they may
+        # have begun rollouts earlier) and, as far as they got, of those still running
+        running = self._return[self._length > 0].tolist()
+        stats["discounted_return"] = float(np.mean(ended_returns + running))
+        stats["episodes_ended"] = float(len(ended_lengths))
         stats["terminations"] = float(r.terminated.sum())
-        running = [k for k in length.tolist() if k > 0]  # unfinished, as far as they got
-        stats["episode_length"] = float(np.mean(ended_lengths + running))
+        stats["episode_length"] = float(np.mean(ended_lengths)) if ended_lengths else np.nan
+        stats["running_length"] = float(self._length.mean())  # of the episodes still going
         for k, name in enumerate(("forward", "lateral", "yaw")):
             stats[f"tracking_rms_{name}"] = float(np.sqrt(twist_err[k] / self.n_steps))
-        violations = (r.costs > 0).mean(axis=(0, 1))
-        for k, name in enumerate(KAPPA_NAMES):
-            stats[f"violation_rate_{name}"] = float(violations[k])
+        stats.update({f"violation_rate_{k}": v for k, v in kappa_rates(r.costs).items()})
         return stats
 
     def policy_optimization(self, kind: str) -> dict[str, float]:
@@ -136,7 +205,8 @@ class Trainer:
         stats = self.collect()
         stats["collect_s"] = time.perf_counter() - tick
         tick = time.perf_counter()
-        self.policy.norm.update(torch.as_tensor(self.rollout.obs.reshape(-1, self.obs_dim)))
+        if not self.norm_from_reference:
+            self.policy.norm.update(torch.as_tensor(self.rollout.obs.reshape(-1, self.obs_dim)))
         batch = make_batch(
             self.rollout,
             self.policy,
@@ -148,8 +218,12 @@ class Trainer:
         zeta = torch.as_tensor(self.c.zeta if kind == "acppo" else np.zeros_like(self.c.zeta))
         actor = [*self.policy.actor.parameters(), self.policy.log_std]
         old = [p.detach().clone() for p in actor]
-        terms = update(self.policy, self.optimizer, batch, self.ppo, zeta.float(), self.generator)
-        if kind == "hcppo":
+        warming = self.iteration < self.critic_warmup
+        terms = update(
+            self.policy, self.optimizer, batch, self.ppo, zeta.float(), self.generator, warming
+        )
+        stats["critic_only"] = float(warming)
+        if kind == "hcppo" and not warming:
             which = torch.as_tensor(self.c.hard)
             start = batch.mean_costs[which].numpy().astype(float)
             terms["hcppo_step"] = backtrack(
@@ -203,6 +277,8 @@ class Trainer:
         }
 
     def load_state_dict(self, state: dict) -> None:
+        """The run as it was after its last finished step; its environments start fresh
+        episodes at the next rollout (see the module docstring)."""
         self.policy.load_state_dict(state["policy"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.guided_optimizer.load_state_dict(state["guided_optimizer"])
@@ -215,3 +291,4 @@ class Trainer:
         self.plan_index = int(counters["plan_index"])
         if self.pool is not None and state["reference_left"] is not None:
             self.pool.restore(state["reference_left"])
+        self._obs = None

@@ -18,7 +18,6 @@ average discounted return, reward terms, rate), ``policy.pt`` (a training checkp
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 import pandas as pd
@@ -34,11 +33,13 @@ from gcpo_cli.config import config_dir, group_option
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.errors import GcpoError, require
 from gcpo_cli.evaluate.report import markdown, rich_table
+from gcpo_cli.rl.algorithm import Step
+from gcpo_cli.rl.build import make_trainer, policy_arch
 from gcpo_cli.rl.checkpoint import save_checkpoint
 from gcpo_cli.rl.ppo import PPOParams
+from gcpo_cli.rl.runner import Runner
 from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
 from gcpo_cli.stage import require_batch, resolved
-from gcpo_cli.stages.train import make_trainer, policy_arch
 
 
 def _options(cfg: DictConfig, key: str, group: str) -> dict[str, dict]:
@@ -104,25 +105,13 @@ def _train(cfg: DictConfig, v: dict, out: Path, advance) -> dict:
     env_cfg = env_config(v["config"])
     env = ForwardSprint(make_vector_env(int(c.num_envs), v["config"], workers=int(c.workers)))
     trainer = make_trainer(cfg, env, env_cfg, int(c.n_steps))
-    rows, trained_s = [], 0.0
+    steps = [Step("ppo", "a", k, 0.0) for k in range(int(c.iterations))]
+    runner = Runner(trainer, steps, out)
     try:
-        for _ in range(int(c.iterations)):
-            tick = time.perf_counter()
-            stats = trainer.policy_optimization("ppo")
-            trained_s += time.perf_counter() - tick
-            rows.append(
-                {
-                    "iteration": trainer.iteration,
-                    "env_steps": trainer.env_steps,
-                    "train_s": trained_s,
-                    "steps_per_s": trainer.env_steps / trained_s,
-                    **{key: x for key, x in stats.items() if not key.startswith("tracking_rms")},
-                }
-            )
-            atomic_write(out / "metrics.csv", lambda p: pd.DataFrame(rows).to_csv(p, index=False))
-            advance()
+        rows = runner.learn(lambda row: advance())
     finally:
         env.close()
+    trained_s = sum(r["collect_s"] + r["update_s"] for r in rows)  # not building the simulators
     info = {"obs_layout": state_names(), "robot_digest": env_cfg.robot.digest()}
     arch = policy_arch(cfg, env)
     save_checkpoint(out / "policy.pt", trainer.state_dict(), arch, v["config"], info)

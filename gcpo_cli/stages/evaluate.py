@@ -22,8 +22,9 @@ from rich.progress import Progress
 
 from gcpo_cli.config import config_dir
 from gcpo_cli.control.trot import TrotParams
-from gcpo_cli.env.config import EnvConfig
+from gcpo_cli.env.config import KAPPA_NAMES, EnvConfig
 from gcpo_cli.env.factory import env_config
+from gcpo_cli.env.violations import kappa_limit_text
 from gcpo_cli.errors import require
 from gcpo_cli.evaluate import metrics, report
 from gcpo_cli.evaluate import scenario as sc
@@ -137,20 +138,22 @@ def run(cfg: DictConfig) -> None:
                     out / agent / name,
                     lambda n: progress.advance(bar, n),
                 )
-                console.print(_scenario_table(scenario, agent, out / agent / name))
+                console.print(_scenario_table(scenario, agent, out / agent / name, env_cfg))
     summary = {
         "stage": "evaluate",
         "seed": cfg.seed,
         "agents": agents,
         "checkpoint": None if payload is None else str(checkpoint_path(str(cfg.checkpoint))),
         "scenarios": list(scenarios),
+        "kappa_limits": kappa_limit_text(env_cfg.constraints),
         "results": results,
         "wall_time_s": time.perf_counter() - start,
     }
     if len(scenarios) > 1 or len(agents) > 1:
         table = report.combined(results, scenarios)
         _write_csv(out / "combined.csv", table)
-        atomic_write(out / "combined.md", lambda p: p.write_text(report.markdown(table)))
+        text = report.markdown(table) + "\n" + violation_caption(env_cfg.constraints) + "\n"
+        atomic_write(out / "combined.md", lambda p: p.write_text(text))
         console.print(report.rich_table(table.drop(columns="title"), "gcpo evaluate"))
         summary["combined"] = str(out / "combined.csv")
     write_json(out / "summary.json", summary)
@@ -163,10 +166,6 @@ def _run_scenario(
     """Every variant of ``scenario`` for ``agent``; writes its files, returns its headline."""
     ev = cfg.evaluate
     dt = env_cfg.control_dt
-    limits = {
-        "joint_speed": env_cfg.constraints.eta.joint_speed,
-        "joint_acceleration": env_cfg.constraints.eta.joint_acceleration,
-    }
     settle, spawn = int(round(ev.settle_s / dt)), int(round(ev.spawn_s / dt))
     traced = scenario.trace_episodes
     groups: dict[tuple, list[int]] = {}
@@ -205,7 +204,7 @@ def _run_scenario(
                 seed,
                 advance,
             )
-            e, s, o = metrics.tables(batch, scenario, limits, settle, spawn)
+            e, s, o = metrics.tables(batch, scenario, env_cfg.constraints, settle, spawn)
             e["env"] += lo
             episodes.append(e)
             summary.append(s)
@@ -285,9 +284,12 @@ def _write_csv(path: Path, frame: pd.DataFrame) -> None:
     atomic_write(path, lambda p: frame.to_csv(p, index=False))
 
 
-def _scenario_table(scenario: sc.Scenario, agent: str, where: Path):
-    """Per variant and segment, the figures a person checks first (all of them: summary.csv)."""
+def _scenario_table(scenario: sc.Scenario, agent: str, where: Path, env: EnvConfig):
+    """Per variant and segment, the figures a person checks first (all of them: summary.csv);
+    the κ columns are % of counted steps, each term's limit in the caption."""
     frame = pd.read_csv(where / "summary.csv")
+    short = {"joint_speed": "q̇", "joint_acceleration": "q̈", "foot_region": "foot"}
+    short |= {"zmp": "ZMP", "foot_contacts": "contacts"}
     view = pd.DataFrame(
         {
             "variant": frame["label"],
@@ -301,8 +303,10 @@ def _scenario_table(scenario: sc.Scenario, agent: str, where: Path):
             "RMS lat": frame["rms_lateral"].map("{:.3f}".format),
             "RMS yaw": frame["rms_yaw_rate"].map("{:.3f}".format),
             "legs≥": frame["min_stance_legs"],
-            "%|qd|>lim": frame["violation_pct_joint_speed"].map("{:.2f}".format),
-            "%|qdd|>lim": frame["violation_pct_joint_acceleration"].map("{:.2f}".format),
+            **{
+                f"κ {short[n]} %": frame[f"violation_pct_{n}"].map("{:.2f}".format)
+                for n in KAPPA_NAMES
+            },
             "Σ|τ| Nm": frame["summed_torque_mean_nm"].map("{:.0f}".format),
         }
     )
@@ -311,4 +315,12 @@ def _scenario_table(scenario: sc.Scenario, agent: str, where: Path):
         grid.columns = [f"{float(c):g} s" for c in grid.columns]
         grid.insert(0, "force", [f"{n:g} N" for n in grid.index])
         return report.rich_table(grid, f"{agent}: {scenario.title}, survival rate")
-    return report.rich_table(view, f"{agent}: {scenario.title}")
+    return report.rich_table(
+        view, f"{agent}: {scenario.title}", caption=violation_caption(env.constraints)
+    )
+
+
+def violation_caption(c) -> str:
+    """The κ limits the violation columns were counted against."""
+    text = kappa_limit_text(c)
+    return "κ violations, % of counted steps: " + "; ".join(f"{n}: {t}" for n, t in text.items())

@@ -2,6 +2,12 @@
 
 Every environment runs the command schedule ``in_user`` segment by segment; at every control
 step the stage records the observation the policy would see and the controller's action a*.
+With ``gen_reference.action_noise.std`` > 0 the controller acts through Gaussian noise on its
+joint targets while its clean action stays the label (DART, Laskey et al. 2017): the data then
+holds the states a clone's own small errors lead to, with the teacher's correction as the label.
+Cloned from clean data, a policy that matched the trot to an MSE of 1e-5 rad² did not walk (it
+never saw a state off the trot's own path); from σ = 0.05 rad data it did (issue "A policy that
+walks", item 4). The executed targets are recorded too (``executed_<joint>``).
 Falls (eta terminations) are cut from the dataset with the ``fall_cut_s`` before them and
 counted; the statistics per segment go to ``summary.json``, the sidecar and a printed table.
 """
@@ -15,17 +21,22 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
 from gcpo_cli.control.trot import TrotController, TrotParams
-from gcpo_cli.env.config import KAPPA_NAMES
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names, obs_slices
+from gcpo_cli.env.violations import kappa_rates
 from gcpo_cli.errors import require
-from gcpo_cli.reference.dataset import ACTION_COLUMNS, META_COLUMNS, write_dataset
+from gcpo_cli.reference.dataset import (
+    ACTION_COLUMNS,
+    EXECUTED_COLUMNS,
+    columns,
+    write_dataset,
+)
 from gcpo_cli.runs import data_name, run_dir, save_config, seed_everything, write_json
 from gcpo_cli.stage import require_batch, resolved
 
@@ -33,9 +44,61 @@ _CMD = obs_slices()["command"]
 
 
 @dataclass(frozen=True)
+class ActionNoise:
+    """DART's injected noise: N(0, std_i²) per joint target, std_i set per environment by
+    ``spread`` (``constant``: every environment at ``std``; ``linear``: from 0 in the first
+    environment to ``std`` in the last, so the data mixes clean and perturbed runs), redrawn
+    every ``hold_steps`` control steps and held in between."""
+
+    std: float = 0.0
+    spread: str = "constant"
+    hold_steps: int = 1
+
+    def __post_init__(self) -> None:
+        require(self.std >= 0, "gen_reference.action_noise.std", self.std, "a std >= 0 rad")
+        require(
+            self.spread in ("constant", "linear"),
+            "gen_reference.action_noise.spread",
+            self.spread,
+            "constant or linear",
+        )
+        require(
+            isinstance(self.hold_steps, int) and self.hold_steps >= 1,
+            "gen_reference.action_noise.hold_steps",
+            self.hold_steps,
+            "an integer >= 1",
+        )
+
+    def stds(self, n: int) -> np.ndarray:
+        """(n, 1) the noise std of each environment."""
+        if self.spread == "linear" and n > 1:
+            return (self.std * np.arange(n) / (n - 1))[:, None]
+        return np.full((n, 1), self.std)
+
+
+class NoiseInjector:
+    """The executed targets a* + noise of :class:`ActionNoise`, drawn from its own stream."""
+
+    def __init__(self, p: ActionNoise, n: int, seed: int) -> None:
+        self.p, self.std = p, p.stds(n)
+        self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0xDA27]))
+        self.noise = np.zeros((n, 12))
+        self.t = 0
+
+    def __call__(self, action: np.ndarray) -> np.ndarray:
+        if self.p.std == 0:
+            return action
+        if self.t % self.p.hold_steps == 0:
+            self.noise = self.rng.standard_normal(self.noise.shape) * self.std
+        self.t += 1
+        return action + self.noise
+
+
+@dataclass(frozen=True)
 class Segment:
     command: np.ndarray  # (3,) forward, lateral, yaw rate
     steps: int
+    restart: bool = False  # from a fresh stance (a new episode in every environment)
 
 
 def schedule(cfg: DictConfig, dt: float, rng: np.random.Generator) -> list[Segment]:
@@ -51,12 +114,16 @@ def schedule(cfg: DictConfig, dt: float, rng: np.random.Generator) -> list[Segme
             "[forward, lateral, yaw_rate]",
         )
         require(seg.duration_s > 0, f"{key}.duration_s", seg.duration_s, "a duration > 0 s")
-        out.append(Segment(np.asarray(seg.command, dtype=float), int(round(seg.duration_s / dt))))
+        restart = seg.get("restart", g.restart_each_segment)
+        require(isinstance(restart, bool), f"{key}.restart", restart, "true or false")
+        command = np.asarray(seg.command, dtype=float)
+        out.append(Segment(command, int(round(seg.duration_s / dt)), restart or k == 0))
     task = cfg.task.command
     low = np.array([task.forward[0], task.lateral[0], task.yaw_rate[0]])
     high = np.array([task.forward[1], task.lateral[1], task.yaw_rate[1]])
     for _ in range(g.random_segments):
-        out.append(Segment(rng.uniform(low, high), int(round(g.random_duration_s / dt))))
+        steps = int(round(g.random_duration_s / dt))
+        out.append(Segment(rng.uniform(low, high), steps, bool(g.restart_each_segment)))
     require(len(out) > 0, "gen_reference.schedule", [], "at least one segment")
     return out
 
@@ -85,6 +152,7 @@ def validate(cfg: DictConfig) -> None:
     )
     schedule(cfg, env.control_dt, np.random.default_rng(0))
     TrotParams(**cfg.controller)
+    ActionNoise(**g.action_noise)
 
 
 def run(cfg: DictConfig) -> None:
@@ -94,11 +162,13 @@ def run(cfg: DictConfig) -> None:
     env_cfg = env_config(plain)
     dt = env_cfg.control_dt
     segments = schedule(cfg, dt, np.random.default_rng(cfg.seed))
-    # episodes never hit the time limit inside the schedule
+    # episodes never hit the time limit inside the schedule, whose commands are not resampled
     plain["task"]["max_episode_steps"] = sum(s.steps for s in segments) + 1
+    plain["task"]["resample_s"] = None
     n = g.num_envs
     env = make_vector_env(n, plain, workers=g.workers)
     trot = TrotController(env_cfg.robot, n, dt, env_cfg.kp, TrotParams(**cfg.controller))
+    noise = NoiseInjector(ActionNoise(**g.action_noise), n, int(cfg.seed))
     log = _Log(n)
     start = time.perf_counter()
     obs = None
@@ -106,7 +176,7 @@ def run(cfg: DictConfig) -> None:
         bar = progress.add_task("gen-reference", total=sum(s.steps for s in segments))
         for k, seg in enumerate(segments):
             command = np.tile(seg.command, (n, 1))
-            if obs is None or g.restart_each_segment:
+            if obs is None or seg.restart:
                 seed = int(cfg.seed) if obs is None else None
                 obs, _ = env.reset(seed=seed, options={"command": command})
                 trot.reset(np.arange(n))
@@ -116,12 +186,14 @@ def run(cfg: DictConfig) -> None:
                 obs[:, _CMD] = command
             for t in range(seg.steps):
                 action = trot.act(obs)
-                next_obs, _, terminated, truncated, info = env.step(action)
+                executed = noise(action)
+                next_obs, _, terminated, truncated, info = env.step(executed)
                 log.add(
                     k,
                     t,
                     obs,
                     action,
+                    executed,
                     next_obs
                     if "final_obs" not in info
                     else np.where(info["_final_obs"][:, None], info["final_obs"], next_obs),
@@ -152,6 +224,7 @@ def run(cfg: DictConfig) -> None:
         "robot_digest": env_cfg.robot.digest(),
         "control_dt": dt,
         "schedule": [{"command": s.command.tolist(), "duration_s": s.steps * dt} for s in segments],
+        "action_noise": OmegaConf.to_container(g.action_noise, resolve=True),
         "segments": stats,
         "rows": len(table),
         "falls": int(fell.sum()),
@@ -187,7 +260,7 @@ class _Log:
             self._next_episode += 1
         self.since_spawn[ids] = 0
 
-    def add(self, segment: int, t: int, obs, action, after, info, terminated) -> None:
+    def add(self, segment: int, t: int, obs, action, executed, after, info, terminated) -> None:
         self.rows.append(
             {
                 "segment": segment,
@@ -195,10 +268,11 @@ class _Log:
                 "episode": self.episode.copy(),
                 "obs": obs.copy(),
                 "action": np.asarray(action, dtype=float).copy(),
+                "executed": np.asarray(executed, dtype=float).copy(),
                 "measured": after[:, [4, 5, 9]],  # forward, lateral velocity, yaw rate
                 "torque": np.abs(info["torque"]).sum(axis=1),
                 "contacts": info["contacts"].sum(axis=1),
-                "violated": info["costs"] > 0,
+                "costs": info["costs"].copy(),
                 "fell": terminated.copy(),
                 "since_spawn": self.since_spawn.copy(),
             }
@@ -219,6 +293,7 @@ class _Log:
             keep[first : t + 1, i] &= ~same[first:]
         t_idx, env_idx = np.nonzero(keep)
         obs, action = self.stacked("obs")[t_idx, env_idx], self.stacked("action")[t_idx, env_idx]
+        executed = self.stacked("executed")[t_idx, env_idx]
         segment = np.array([r["segment"] for r in self.rows])[t_idx]
         step = np.array([r["t"] for r in self.rows])[t_idx]
         meta = pd.DataFrame(
@@ -235,11 +310,11 @@ class _Log:
                 meta,
                 pd.DataFrame(obs, columns=obs_names()),
                 pd.DataFrame(action, columns=ACTION_COLUMNS),
+                pd.DataFrame(executed, columns=EXECUTED_COLUMNS),
             ],
             axis=1,
         )
-        order = META_COLUMNS + obs_names() + ACTION_COLUMNS
-        return table[order], fell
+        return table[columns()], fell
 
 
 def _segment_stats(
@@ -247,19 +322,21 @@ def _segment_stats(
 ) -> list[dict]:
     """Tracking errors (all steps, and after ``settle``), falls, contacts, torque, costs.
 
-    Foot contacts are counted from ``spawn`` steps into each episode on (the eta grace period,
-    while the robot drops onto the ground from its spawn state)."""
+    Foot contacts and κ violations (:mod:`gcpo_cli.env.violations`, as every stage counts them)
+    are counted from ``spawn`` steps into each episode on (the eta grace period, while the robot
+    drops onto the ground from its spawn state)."""
     reached = log.stacked("measured")  # the velocity reached by each step
     seg_of = np.array([r["segment"] for r in log.rows])
     t_of = np.array([r["t"] for r in log.rows])
     torque, contacts = log.stacked("torque"), log.stacked("contacts")
-    violated = log.stacked("violated")
+    costs = log.stacked("costs")
     since_spawn = log.stacked("since_spawn")
     out = []
     for k, seg in enumerate(segments):
         rows = seg_of == k
         settled = rows & (t_of >= settle)
-        walking = contacts[rows][since_spawn[rows] > spawn]
+        counted = since_spawn[rows] >= spawn
+        walking = contacts[rows][counted]
         measured = reached[rows]
         err = measured - seg.command
         err_settled = reached[settled] - seg.command
@@ -280,9 +357,7 @@ def _segment_stats(
                 "min_contacts": int(walking.min()) if walking.size else None,
                 "steps_below_two_contacts": float((walking < 2).mean()) if walking.size else None,
                 "summed_abs_torque_mean_nm": float(torque[rows].mean()),
-                "kappa_violation_rate": {
-                    n: float(violated[rows][..., j].mean()) for j, n in enumerate(KAPPA_NAMES)
-                },
+                "kappa_violation_rate": kappa_rates(costs[rows], counted),
             }
         )
     return out

@@ -15,6 +15,7 @@ from rich.table import Table
 from gcpo_cli.control.fixed import ReplayController, StandController, load_targets
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES
 from gcpo_cli.env.factory import env_config, make_vector_env
+from gcpo_cli.env.violations import kappa_rates
 from gcpo_cli.errors import require
 from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
 from gcpo_cli.stage import require_batch, resolved
@@ -136,7 +137,7 @@ def _summarise(trace: pd.DataFrame, ends: list, wall: float, steps: int, cfg: Di
         "base_height_min_m": float(trace.base_height.min()),
         "abs_roll_pitch_max_rad": float(np.abs(trace[["roll", "pitch"]]).to_numpy().max()),
         "reward_mean": float(trace.reward.mean()),
-        "kappa_violation_rate": {n: float((trace[f"cost_{n}"] > 0).mean()) for n in KAPPA_NAMES},
+        "kappa_violation_rate": kappa_rates(trace[[f"cost_{n}" for n in KAPPA_NAMES]].to_numpy()),
     }
 
 

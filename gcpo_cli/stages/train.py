@@ -1,41 +1,41 @@
 """``gcpo train``: Alg. 1 (gcpo), or its cppo / ppo ablations, from the command line.
 
-The run directory gets ``metrics.csv`` (one row per plan step: guided update or policy
-iteration), ``checkpoints/last.pt`` every ``train.checkpoint_every`` policy iterations and at the
-end, ``checkpoints/best.pt`` (highest mean reward per step), ``summary.json``, and with
-``train.export=true`` the TorchScript and ONNX policy. Ctrl-C saves ``last.pt`` at the last
-finished step and exits with code 130; ``resume=<run dir>`` continues from it exactly, into a new
-run directory; ``resume=own`` continues in the job's own run directory when it already holds a
-checkpoint (what a requeued SLURM job of a sweep needs) and starts afresh otherwise.
+The loop itself is :class:`gcpo_cli.rl.runner.Runner`'s. The run directory gets ``metrics.csv``
+(one row per plan step: guided update or policy iteration; every ``train.eval.every`` policy
+iterations also the deterministic evaluation's ``eval_*`` columns), ``checkpoints/last.pt``
+every ``train.checkpoint_every`` policy iterations and at the end, ``checkpoints/best.pt`` (the
+best evaluation so far: lowest worst-command settled forward RMS, no fall), ``summary.json``,
+and with ``train.export=true`` the TorchScript and ONNX policy. Ctrl-C saves ``last.pt`` at the
+last finished step and exits with code 130; ``resume=<run dir>`` continues from it into a new
+run directory (networks, optimisers, counters and random streams exactly; the environments
+start fresh episodes at the resume point, since simulator states are not checkpointed);
+``resume=own`` continues in the job's own run directory when it already holds a checkpoint
+(what a requeued SLURM job of a sweep needs) and starts afresh otherwise.
 """
 
 from __future__ import annotations
 
 import copy
-import math
 import sys
-import time
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import torch
 from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from gcpo_cli.env.config import KAPPA_NAMES
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names
 from gcpo_cli.env.workers import WorkerError
 from gcpo_cli.errors import require
 from gcpo_cli.reference.dataset import load_dataset
 from gcpo_cli.rl.algorithm import AlgParams, plan
-from gcpo_cli.rl.checkpoint import build_policy, export, load_checkpoint, save_checkpoint
+from gcpo_cli.rl.build import make_trainer, policy_arch, validate_algo
+from gcpo_cli.rl.checkpoint import export, load_checkpoint, save_checkpoint
+from gcpo_cli.rl.evaluation import EvalParams, PeriodicEvaluation
 from gcpo_cli.rl.finite import NonFinite
-from gcpo_cli.rl.guided import GuidedParams, ReferencePool
-from gcpo_cli.rl.ppo import PPOParams
-from gcpo_cli.rl.trainer import ConstraintParams, Curriculum, Trainer
-from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
+from gcpo_cli.rl.runner import Runner
+from gcpo_cli.runs import run_dir, save_config, seed_everything, write_json
 from gcpo_cli.stage import require_batch, resolved
 
 OWN = "own"  # resume=own: continue in this job's own run directory if it holds a checkpoint
@@ -63,83 +63,32 @@ def _config(cfg: DictConfig) -> DictConfig:
     return saved
 
 
+def eval_params(cfg: DictConfig) -> EvalParams:
+    e = OmegaConf.to_container(cfg.train.eval, resolve=True)
+    e["commands"] = tuple(tuple(float(x) for x in c) for c in e["commands"])
+    return EvalParams(**e)
+
+
 def validate(cfg: DictConfig) -> None:
     cfg = _own(cfg, None)
     if cfg.resume is not None:
         require(Path(str(cfg.resume)).is_dir(), "resume", cfg.resume, "a train run directory")
     cfg = _config(cfg)
     env_config(resolved(cfg))
-    t, a = cfg.train, cfg.algo
+    t = cfg.train
     require_batch(t, "train")
-    require(a.name in ("ppo", "cppo", "gcpo"), "algo.name", a.name, "one of ppo, cppo, gcpo")
     require(isinstance(t.n_steps, int) and t.n_steps >= 1, "train.n_steps", t.n_steps, ">= 1")
     require(t.torch_threads >= 1, "train.torch_threads", t.torch_threads, "an integer >= 1")
-    s = AlgParams(name=a.name, **a.schedule)
-    require(s.outer_iterations >= 0, "algo.schedule.outer_iterations", s.outer_iterations, ">= 0")
-    require(s.hard_iterations >= 0, "algo.schedule.hard_iterations", s.hard_iterations, ">= 0")
-    require(s.lambda_d <= 0, "algo.schedule.lambda_d", s.lambda_d, "<= 0 (alpha decays)")
-    for key in ("zeta", "limits"):
-        names = sorted(a.constraints[key])
-        require(names == sorted(KAPPA_NAMES), f"algo.constraints.{key}", names, f"{KAPPA_NAMES}")
-    bad = [h for h in a.constraints.hard if h not in KAPPA_NAMES]
-    require(not bad, "algo.constraints.hard", bad, f"names from {KAPPA_NAMES}")
-    PPOParams(**a.ppo)
-    GuidedParams(**a.guided)
-    if a.name == "gcpo":
+    require(
+        isinstance(t.checkpoint_every, int) and t.checkpoint_every >= 1,
+        "train.checkpoint_every",
+        t.checkpoint_every,
+        "an integer >= 1",
+    )
+    eval_params(cfg)
+    validate_algo(cfg)
+    if cfg.algo.name == "gcpo":
         load_dataset(t.reference, env_config(resolved(cfg)).robot.digest())
-
-
-def policy_arch(cfg: DictConfig, env) -> dict:
-    """The ``policy`` config plus the size of the state it reads, as checkpoints store it."""
-    obs_dim = int(env.single_observation_space.shape[0])
-    return {**OmegaConf.to_container(cfg.policy, resolve=True), "obs_dim": obs_dim}
-
-
-def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int) -> Trainer:
-    """The Trainer for ``cfg.algo`` and ``cfg.policy`` on ``env`` (also used by compare-sims)."""
-    a = cfg.algo
-    policy = build_policy(policy_arch(cfg, env), env_cfg.robot.nominal_q)
-    pool = None
-    if a.name == "gcpo":
-        obs, actions, _ = load_dataset(cfg.train.reference, env_cfg.robot.digest())
-        pool = ReferencePool(obs, actions, np.random.default_rng(cfg.seed))
-    c = a.constraints
-    constraints = ConstraintParams(
-        zeta=np.array([c.zeta[k] for k in KAPPA_NAMES], dtype=float),
-        limits=np.array([c.limits[k] for k in KAPPA_NAMES], dtype=float),
-        hard=np.array([k in c.hard for k in KAPPA_NAMES]),
-        indicator=bool(c.indicator),
-        eta_terminal_reward=float(c.eta.terminal_reward),
-        eta_max_discard=int(c.eta.max_discard),
-        backtrack_shrink=float(c.backtrack.shrink),
-        backtrack_steps=int(c.backtrack.steps),
-    )
-    k = a.curriculum
-    curriculum = Curriculum(k.noise.start, k.noise.exponent, k.reward.start, k.reward.exponent)
-    return Trainer(
-        env,
-        policy,
-        n_steps,
-        PPOParams(**a.ppo),
-        float(a.lr),
-        constraints,
-        curriculum,
-        GuidedParams(**a.guided),
-        pool,
-        int(cfg.seed),
-    )
-
-
-def _check_finite(trainer: Trainer, row: dict) -> None:
-    """The step's statistics and the updated weights (its inputs were checked by the trainer)."""
-    for key, value in row.items():
-        if isinstance(value, float) and math.isinf(value):
-            raise NonFinite(f"{key} is {value}")
-        if key in ("loss", "value_loss", "surrogate", "reward_mean") and math.isnan(value):
-            raise NonFinite(f"{key} is NaN")
-    for name, p in trainer.policy.named_parameters():
-        if not torch.isfinite(p).all():
-            raise NonFinite(f"parameter {name} holds NaN/Inf")
 
 
 def run(cfg: DictConfig) -> None:
@@ -165,10 +114,8 @@ def run(cfg: DictConfig) -> None:
     steps = plan(AlgParams(name=cfg.algo.name, **cfg.algo.schedule), t.n_steps * t.num_envs)
     arch = policy_arch(cfg, env)
     ckpt = out / "checkpoints"
-    best = -np.inf if not rows else max(r.get("reward_mean", -np.inf) for r in rows)
-    good_state = copy.deepcopy(trainer.state_dict())  # a snapshot, not the live tensors
 
-    def checkpoint(name: str, state: dict) -> None:
+    def save(name: str, state: dict) -> None:
         info = {
             "plan_index": state["counters"]["plan_index"],
             "env_steps": state["counters"]["env_steps"],
@@ -177,7 +124,10 @@ def run(cfg: DictConfig) -> None:
         }
         save_checkpoint(ckpt / name, state, arch, plain, info)
 
-    start = time.perf_counter() - (rows[-1]["wall_s"] if rows else 0.0)
+    params = eval_params(cfg)
+    evaluation = PeriodicEvaluation(plain, params) if params.every > 0 else None
+    wall = rows[-1]["wall_s"] if rows else 0.0
+    runner = Runner(trainer, steps, out, save, int(t.checkpoint_every), evaluation, rows, wall)
     tty = sys.stderr.isatty()
     columns = [
         TextColumn("{task.description}"),
@@ -191,84 +141,64 @@ def run(cfg: DictConfig) -> None:
             bar = progress.add_task(
                 f"train {cfg.algo.name}", total=len(steps), completed=trainer.plan_index, live=""
             )
-            while trainer.plan_index < len(steps):
-                index = trainer.plan_index
-                step = steps[index]
-                tick = time.perf_counter()
-                if step.kind == "guided":
-                    row = trainer.guided(step.it_max)
-                else:
-                    row = trainer.policy_optimization(step.kind)
-                took = time.perf_counter() - tick
-                row = {
-                    "plan_index": index,
-                    "kind": step.kind,
-                    "phase": step.phase,
-                    "outer_t": step.t,
-                    "alpha": step.alpha,
-                    "iteration": trainer.iteration,
-                    "env_steps": trainer.env_steps,
-                    "wall_s": time.perf_counter() - start,
-                    "steps_per_s": (t.n_steps * t.num_envs / took)
-                    if step.kind != "guided"
-                    else 0.0,
-                    **row,
-                }
-                _check_finite(trainer, row)
-                trainer.plan_index += 1
-                good_state = copy.deepcopy(trainer.state_dict())  # a snapshot, not the live tensors
-                rows.append(row)
-                atomic_write(
-                    out / "metrics.csv", lambda p: pd.DataFrame(rows).to_csv(p, index=False)
-                )
+
+            def report(row: dict) -> None:
                 live = _live(row)
                 progress.update(bar, advance=1, live=live)
                 if not tty:
-                    print(f"[{index + 1}/{len(steps)}] {step.kind:7s} {live}", flush=True)
-                if step.kind != "guided":
-                    if row["reward_mean"] > best:
-                        best = row["reward_mean"]
-                        checkpoint("best.pt", good_state)
-                    if trainer.iteration % int(t.checkpoint_every) == 0:
-                        checkpoint("last.pt", good_state)
+                    where = f"[{row['plan_index'] + 1}/{len(steps)}]"
+                    print(f"{where} {row['kind']:7s} {live}", flush=True)
+
+            runner.learn(report)
     except KeyboardInterrupt:
-        checkpoint("last.pt", good_state)
-        env.close()
+        _close(env, evaluation)
         print(f"gcpo: interrupted; saved {ckpt / 'last.pt'} (resume={out})", file=sys.stderr)
         raise SystemExit(130) from None
     except (NonFinite, WorkerError) as exc:  # nothing of this step is kept or learnt from
-        checkpoint("last.pt", good_state)
-        env.close()
+        _close(env, evaluation)
         print(
             f"gcpo: training stopped at plan step {trainer.plan_index}: {exc}; last good state "
-            f"(plan step {good_state['counters']['plan_index']}) in {ckpt / 'last.pt'}",
+            f"(plan step {runner.good_state['counters']['plan_index']}) in {ckpt / 'last.pt'}",
             file=sys.stderr,
         )
         raise SystemExit(1) from None
-    env.close()
-    checkpoint("last.pt", good_state)
+    _close(env, evaluation)
     files = {}
     if t.export:
         files = {
             k: str(v)
             for k, v in zip(("torchscript", "onnx"), export(ckpt / "last.pt", out), strict=True)
         }
+    write_json(out / "summary.json", _summary(cfg, runner, len(steps), ckpt, files))
+    print(f"trained {trainer.iteration} policy iterations, {trainer.env_steps} env steps; {out}")
+
+
+def _summary(cfg: DictConfig, runner: Runner, plan_steps: int, ckpt: Path, files: dict) -> dict:
+    rows, trainer = runner.rows, runner.trainer
     last = [r for r in rows if r["kind"] != "guided"]
-    summary = {
+    evaluated = [r for r in rows if not pd.isna(r.get("eval_falls", float("nan")))]
+    return {
         "stage": "train",
         "algo": cfg.algo.name,
         "seed": cfg.seed,
-        "plan_steps": len(steps),
+        "plan_steps": plan_steps,
         "policy_iterations": trainer.iteration,
         "env_steps": trainer.env_steps,
-        "wall_s": time.perf_counter() - start,
+        "wall_s": runner.wall_s,
         "final": {k: v for k, v in (last[-1] if last else {}).items() if isinstance(v, float)},
-        "best_reward_mean": best,
+        "final_eval": {
+            k: v for k, v in (evaluated[-1] if evaluated else {}).items() if "eval" in k
+        },
+        "best_score": runner.best,
         "checkpoints": {"last": str(ckpt / "last.pt"), "best": str(ckpt / "best.pt")},
         **files,
     }
-    write_json(out / "summary.json", summary)
-    print(f"trained {trainer.iteration} policy iterations, {trainer.env_steps} env steps; {out}")
+
+
+def _close(env, evaluation: PeriodicEvaluation | None) -> None:
+    env.close()
+    if evaluation is not None:
+        evaluation.close()
 
 
 def _live(row: dict) -> str:
@@ -276,8 +206,13 @@ def _live(row: dict) -> str:
         if row["guided_pairs"] == 0:
             return "guided: the reference set is used up"
         return f"guided: mse {row['guided_mse_before']:.4f} -> {row['guided_mse_after']:.4f}"
-    return (
+    text = (
         f"r/step {row['reward_mean']:+.3f}  v_x rms {row['tracking_rms_forward']:.3f}  "
         f"kl {row['approx_kl']:.4f}  term {row['terminations']:.0f}  "
         f"{row['steps_per_s']:.0f} steps/s"
     )
+    if "eval_rms_forward_max" in row:
+        text += (
+            f"  eval: worst rms {row['eval_rms_forward_max']:.3f}, falls {row['eval_falls']:.0f}"
+        )
+    return text

@@ -7,7 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-# a short PPO run: 4 envs x 32 steps per iteration, 12 iterations, last.pt every 2
+# a short PPO run: 4 envs x 32 steps per iteration, 12 iterations, last.pt every 2; no periodic
+# evaluation (its environment steps would shift the faults these tests inject by step count)
 TRAIN = (
     "train",
     "debug=smoke",
@@ -15,6 +16,7 @@ TRAIN = (
     "actuator=pd",
     "algo.schedule.outer_iterations=6",
     "algo.schedule.hard_iterations=0",
+    "train.eval.every=0",
 )
 
 

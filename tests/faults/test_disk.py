@@ -66,7 +66,11 @@ def test_gen_reference_past_the_file_size_limit_fails_on_one_line(tmp_path):
     previous.parent.mkdir(parents=True)
     previous.write_bytes(b"the previous dataset")
     res = gcpo(
-        "gen-reference", "debug=smoke", cwd=tmp_path, preexec_fn=_file_size_limit(256 * 1024)
+        "gen-reference",
+        "debug=smoke",
+        "actuator=sea",
+        cwd=tmp_path,
+        preexec_fn=_file_size_limit(256 * 1024),
     )
     line = assert_one_line_error(res, "could not write data/reference/trot.parquet: ", 1)
     assert "File too large" in line
@@ -77,5 +81,5 @@ def test_gen_reference_past_the_file_size_limit_fails_on_one_line(tmp_path):
 def test_an_output_directory_that_cannot_be_made_fails_on_one_line(tmp_path):
     (tmp_path / "data").mkdir()
     (tmp_path / "data" / "reference").write_text("a file where the folder should be")
-    res = gcpo("gen-reference", "debug=smoke", cwd=tmp_path)
+    res = gcpo("gen-reference", "debug=smoke", "actuator=sea", cwd=tmp_path)
     assert_one_line_error(res, "could not write data/reference/trot.parquet", 1)

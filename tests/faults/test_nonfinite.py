@@ -11,7 +11,9 @@ import pytest
 import torch
 from faultlib import TRAIN
 
+from gcpo_cli.config import compose
 from gcpo_cli.env.batched import BatchedANYmalEnv
+from gcpo_cli.env.factory import env_config
 from gcpo_cli.evaluate import metrics
 from gcpo_cli.rl import ppo
 from gcpo_cli.rl.checkpoint import load_checkpoint
@@ -107,8 +109,8 @@ def test_evaluation_marks_non_finite_episodes_and_leaves_them_out_of_the_average
     steps["torque"][7, 1, 3] = np.nan  # one reading of instance 1's episode
     batch = SimpleNamespace(variant=np.zeros(N, int), replica=np.arange(N), steps=steps, dt=0.0025)
     scenario = SimpleNamespace(segments=[SimpleNamespace(command=np.array([0.5, 0, 0]), steps=T)])
-    limits = {"joint_speed": 15.0, "joint_acceleration": 300.0}
-    episodes, summary, overall = metrics.tables(batch, scenario, limits, settle=0, spawn=0)
+    constraints = env_config(compose("evaluate", ["actuator=pd"])).constraints
+    episodes, summary, overall = metrics.tables(batch, scenario, constraints, settle=0, spawn=0)
     assert list(episodes["non_finite"]) == [False, True]
     assert (
         overall["non_finite_episodes"].iloc[0] == 1 and summary["non_finite_episodes"].iloc[0] == 1

@@ -37,17 +37,34 @@ def _worker_pids(parent: int) -> list[int]:
 
 
 def test_killed_worker_stops_training_with_a_message_and_the_last_good_checkpoint(tmp_path):
+    """Deterministic by construction: the run is far longer than the test (it cannot finish
+    before the kill lands), and the worker is looked up until it is there (its process may
+    still be starting when the first metrics row appears)."""
     run = tmp_path / "run"
+    long_run = [a for a in TRAIN if not a.startswith("algo.schedule.outer_iterations")]
     proc = popen(
-        *TRAIN, "train.workers=2", "train.n_steps=64", f"hydra.run.dir={run}", cwd=tmp_path
+        *long_run,
+        "algo.schedule.outer_iterations=10000",
+        "train.workers=2",
+        "train.n_steps=64",
+        f"hydra.run.dir={run}",
+        cwd=tmp_path,
     )
-    deadline = time.monotonic() + 120
-    while not (run / "metrics.csv").exists() and time.monotonic() < deadline:
-        time.sleep(0.05)
-    workers = _worker_pids(proc.pid)
-    assert len(workers) == 1, (workers, proc.poll())
-    os.kill(workers[0], signal.SIGKILL)
-    _, stderr = proc.communicate(timeout=60)  # never hangs
+    try:
+        deadline = time.monotonic() + 180
+        workers: list[int] = []
+        while time.monotonic() < deadline and proc.poll() is None:
+            if (run / "metrics.csv").exists():
+                workers = _worker_pids(proc.pid)
+                if workers:
+                    break
+            time.sleep(0.05)
+        assert len(workers) == 1, (workers, proc.poll())
+        os.kill(workers[0], signal.SIGKILL)
+        _, stderr = proc.communicate(timeout=60)  # never hangs
+    finally:
+        if proc.poll() is None:
+            proc.kill()
     assert proc.returncode == 1, stderr[-2000:]
     assert "Traceback" not in stderr, stderr[-2000:]
     lines = [ln for ln in error_lines(stderr) if ln.startswith("gcpo:")]

@@ -1,0 +1,92 @@
+"""A :class:`~gcpo_cli.rl.trainer.Trainer` from a composed config (``algo``, ``policy``,
+``train.reference``), for every stage that trains (train, compare-sims) and the tests."""
+
+from __future__ import annotations
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from gcpo_cli.env.config import KAPPA_NAMES
+from gcpo_cli.errors import require
+from gcpo_cli.reference.dataset import load_dataset
+from gcpo_cli.rl.algorithm import AlgParams
+from gcpo_cli.rl.checkpoint import build_policy
+from gcpo_cli.rl.guided import GuidedParams, ReferencePool
+from gcpo_cli.rl.ppo import PPOParams
+from gcpo_cli.rl.trainer import ConstraintParams, Curriculum, Exploration, Trainer
+
+
+def validate_algo(cfg: DictConfig) -> None:
+    """Every ``algo`` key, before anything runs."""
+    a = cfg.algo
+    require(a.name in ("ppo", "cppo", "gcpo"), "algo.name", a.name, "one of ppo, cppo, gcpo")
+    s = AlgParams(name=a.name, **a.schedule)
+    require(s.outer_iterations >= 0, "algo.schedule.outer_iterations", s.outer_iterations, ">= 0")
+    require(s.hard_iterations >= 0, "algo.schedule.hard_iterations", s.hard_iterations, ">= 0")
+    require(s.lambda_d <= 0, "algo.schedule.lambda_d", s.lambda_d, "<= 0 (alpha decays)")
+    for key in ("zeta", "limits"):
+        names = sorted(a.constraints[key])
+        require(names == sorted(KAPPA_NAMES), f"algo.constraints.{key}", names, f"{KAPPA_NAMES}")
+    bad = [h for h in a.constraints.hard if h not in KAPPA_NAMES]
+    require(not bad, "algo.constraints.hard", bad, f"names from {KAPPA_NAMES}")
+    require(
+        isinstance(a.critic_warmup, int) and a.critic_warmup >= 0,
+        "algo.critic_warmup",
+        a.critic_warmup,
+        "an integer >= 0 (policy iterations)",
+    )
+    PPOParams(**a.ppo)
+    GuidedParams(**a.guided)
+    Exploration(**a.exploration)
+
+
+def policy_arch(cfg: DictConfig, env) -> dict:
+    """The ``policy`` config plus the size of the state it reads, as checkpoints store it."""
+    obs_dim = int(env.single_observation_space.shape[0])
+    return {**OmegaConf.to_container(cfg.policy, resolve=True), "obs_dim": obs_dim}
+
+
+def constraint_params(c: DictConfig) -> ConstraintParams:
+    return ConstraintParams(
+        zeta=np.array([c.zeta[k] for k in KAPPA_NAMES], dtype=float),
+        limits=np.array([c.limits[k] for k in KAPPA_NAMES], dtype=float),
+        hard=np.array([k in c.hard for k in KAPPA_NAMES]),
+        indicator=bool(c.indicator),
+        eta_terminal_reward=float(c.eta.terminal_reward),
+        eta_max_discard=int(c.eta.max_discard),
+        backtrack_shrink=float(c.backtrack.shrink),
+        backtrack_steps=int(c.backtrack.steps),
+    )
+
+
+def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int) -> Trainer:
+    """The Trainer for ``cfg.algo`` and ``cfg.policy`` on ``env``."""
+    a = cfg.algo
+    guided = GuidedParams(**a.guided)
+    policy = build_policy(policy_arch(cfg, env), env_cfg.robot.nominal_q)
+    pool = None
+    if a.name == "gcpo":
+        obs, actions, meta = load_dataset(cfg.train.reference, env_cfg.robot.digest())
+        pool = ReferencePool(
+            obs,
+            actions,
+            np.random.default_rng(cfg.seed),
+            meta["episode_keys"],
+            guided.val_fraction if guided.mode == "fit" else 0.0,
+        )
+    k = a.curriculum
+    return Trainer(
+        env,
+        policy,
+        n_steps,
+        PPOParams(**a.ppo),
+        float(a.lr),
+        constraint_params(a.constraints),
+        Curriculum(k.noise.start, k.noise.exponent, k.reward.start, k.reward.exponent),
+        guided,
+        pool,
+        int(cfg.seed),
+        Exploration(**a.exploration),
+        int(a.critic_warmup),
+        bool(a.norm_from_reference),
+    )

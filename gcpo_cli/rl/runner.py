@@ -1,0 +1,144 @@
+"""The one training loop: plan step -> log -> evaluate -> save, for every stage that trains.
+
+``gcpo train`` (Alg. 1's plan), ``gcpo compare-sims`` (a plan of PPO iterations) and the tests
+run their training through :meth:`Runner.learn`, in the manner of rsl_rl's
+``OnPolicyRunner.learn``: each plan step is a guided update or a policy iteration of the
+:class:`~gcpo_cli.rl.trainer.Trainer`; its row (the step's statistics, and every
+``eval.every`` policy iterations the deterministic evaluation's ``eval_*`` figures) is checked
+for NaN/Inf, appended to ``metrics.csv`` (atomically, every step), and checkpoints are written:
+``last.pt`` every ``checkpoint_every`` policy iterations and when the loop stops for any reason,
+``best.pt`` at the best score so far (the evaluation's worst settled forward RMS when there is
+an evaluation, else the mean reward per step). A snapshot of the state after the last finished
+step is kept, so a stop (Ctrl-C, a NaN, a dead worker) never saves half a step.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import torch
+
+from gcpo_cli.rl.algorithm import Step
+from gcpo_cli.rl.evaluation import PeriodicEvaluation
+from gcpo_cli.rl.finite import NonFinite
+from gcpo_cli.rl.trainer import Trainer
+from gcpo_cli.runs import atomic_write
+
+Save = Callable[[str, dict], None]  # (checkpoint file name, trainer state) -> written
+
+
+def check_finite(trainer: Trainer, row: dict) -> None:
+    """A step's statistics and the updated weights (its inputs were checked by the trainer)."""
+    for key, value in row.items():
+        if isinstance(value, float) and math.isinf(value) and not key.startswith("eval_"):
+            raise NonFinite(f"{key} is {value}")
+        if key in ("loss", "value_loss", "surrogate", "reward_mean") and math.isnan(value):
+            raise NonFinite(f"{key} is NaN")
+    for name, p in trainer.policy.named_parameters():
+        if not torch.isfinite(p).all():
+            raise NonFinite(f"parameter {name} holds NaN/Inf")
+
+
+def score(row: dict) -> float | None:
+    """What ``best.pt`` maximises: minus the evaluation's worst settled forward RMS where the
+    row has one (a fall counts as infinitely bad), else the mean training reward per step."""
+    if "eval_rms_forward_max" in row:
+        return -row["eval_rms_forward_max"] - 1e3 * row["eval_falls"]
+    if row["kind"] != "guided":
+        return row["reward_mean"]
+    return None
+
+
+class Runner:
+    def __init__(
+        self,
+        trainer: Trainer,
+        steps: list[Step],
+        out: Path,
+        save: Save | None = None,
+        checkpoint_every: int = 10,
+        evaluation: PeriodicEvaluation | None = None,
+        rows: list[dict] | None = None,
+        wall_offset: float = 0.0,
+    ) -> None:
+        self.trainer, self.steps, self.out = trainer, steps, out
+        self.save, self.checkpoint_every = save, checkpoint_every
+        self.evaluation = evaluation
+        self.rows = list(rows or [])
+        self.wall_offset = wall_offset
+        scores = [s for s in (score(r) for r in self.rows) if s is not None]
+        self.best = max(scores) if scores else -np.inf
+        self.good_state = copy.deepcopy(trainer.state_dict())  # a snapshot, not live tensors
+        self._started = time.perf_counter()
+
+    def _due(self, step: Step) -> bool:
+        every = 0 if self.evaluation is None else self.evaluation.p.every
+        t = self.trainer
+        last = t.plan_index == len(self.steps) - 1
+        return every > 0 and step.kind != "guided" and (t.iteration % every == 0 or last)
+
+    def step(self) -> dict:
+        """Run the next plan step; returns its row (already in metrics.csv)."""
+        t = self.trainer
+        index = t.plan_index
+        step = self.steps[index]
+        start = time.perf_counter()
+        stats = t.guided(step.it_max) if step.kind == "guided" else t.policy_optimization(step.kind)
+        took = time.perf_counter() - start
+        row = {
+            "plan_index": index,
+            "kind": step.kind,
+            "phase": step.phase,
+            "outer_t": step.t,
+            "alpha": step.alpha,
+            "iteration": t.iteration,
+            "env_steps": t.env_steps,
+            "steps_per_s": (t.n_steps * t.env.num_envs / took) if step.kind != "guided" else 0.0,
+            **stats,
+        }
+        if self._due(step):
+            tick = time.perf_counter()
+            row.update(self.evaluation(t.policy))
+            row["eval_s"] = time.perf_counter() - tick
+        check_finite(t, row)
+        t.plan_index += 1
+        self.good_state = copy.deepcopy(t.state_dict())
+        row["wall_s"] = self.wall_offset + time.perf_counter() - self._started
+        self.rows.append(row)
+        atomic_write(
+            self.out / "metrics.csv", lambda p: pd.DataFrame(self.rows).to_csv(p, index=False)
+        )
+        self._checkpoints(row)
+        return row
+
+    def _checkpoints(self, row: dict) -> None:
+        if self.save is None:
+            return
+        s = score(row)
+        if s is not None and s > self.best:
+            self.best = s
+            self.save("best.pt", self.good_state)
+        if row["kind"] != "guided" and self.trainer.iteration % self.checkpoint_every == 0:
+            self.save("last.pt", self.good_state)
+
+    def learn(self, progress: Callable[[dict], None] = lambda row: None) -> list[dict]:
+        """Every remaining plan step; ``last.pt`` holds the last finished one however the loop
+        ends (the exception, if any, goes on to the caller)."""
+        self._started = time.perf_counter()
+        try:
+            while self.trainer.plan_index < len(self.steps):
+                progress(self.step())
+        finally:
+            if self.save is not None:
+                self.save("last.pt", self.good_state)
+        return self.rows
+
+    @property
+    def wall_s(self) -> float:
+        return self.wall_offset + time.perf_counter() - self._started
