@@ -29,11 +29,19 @@ def lint(session: nox.Session) -> None:
 
 @nox.session(python=PYTHON)
 def demo(session: nox.Session) -> None:
-    """The pipeline so far, shrunk: env layout, a standing rollout, reference generation, an
-    actuator network, a short GCPO run (all three phases), its exported policy and its
-    evaluation beside the trot controller, the simulator comparison, a paper experiment through
-    `gcpo reproduce --smoke`, and figures of them."""
+    """The shipped walking policy evaluated on its own network (pretrained/), then the pipeline,
+    shrunk: env layout, a standing rollout, an actuator network, reference generation, a short
+    GCPO run (all three phases), its exported policy and its evaluation beside the trot
+    controller, the simulator comparison, a paper experiment through `gcpo reproduce --smoke`,
+    and figures of them."""
     session.install("-e", ".")
+    session.run(  # the shipped walking policy on its network: settled RMS per command, falls
+        "gcpo",
+        "evaluate",
+        "checkpoint=pretrained/gcpo_policy.pt",
+        "evaluate.episodes=2",
+        "hydra.run.dir=outputs/demo/pretrained",
+    )
     session.run("gcpo", "env-info")
     session.run(
         "gcpo",
@@ -44,8 +52,14 @@ def demo(session: nox.Session) -> None:
         "randomization=paper",
         "randomization.noise_scale=0.2",
     )
-    session.run("gcpo", "gen-reference", "debug=smoke", "gen_reference.name=demo")
     session.run("gcpo", "fit-actuator", "debug=smoke", "fit_actuator.name=demo")
+    session.run(  # DART data on the network just fitted, as train will use it
+        "gcpo",
+        "gen-reference",
+        "debug=smoke",
+        "gen_reference.name=demo",
+        "actuator.path=data/actuator/demo.pt",
+    )
     session.run(
         "gcpo",
         "train",
@@ -90,6 +104,7 @@ def bench(session: nox.Session) -> None:
 
 @nox.session(python=PYTHON)
 def learning(session: nox.Session) -> None:
-    """The slow learning benchmark (gcpo vs cppo vs ppo), not part of CI or bench."""
-    session.install("-e", ".")
+    """The slow learning benchmark (gcpo, cppo, ppo and rsl_rl's PPO at one budget), not part of
+    CI or bench; rsl-rl-lib is its own dependency, installed here only."""
+    session.install("-e", ".", "rsl-rl-lib==6.1.0")
     session.run("python", "benchmarks/slow/learning.py", *session.posargs)

@@ -23,25 +23,36 @@ gen_reference:
     std: 0.05                # clean action stays the label; rad, on every joint target (0: off)
     spread: constant         # constant: every env at std; linear: env i at std * i / (N - 1)
     hold_steps: 1            # control steps each draw is held
-  schedule:                  # in every environment, one after another; restart: a fresh stance
-    - {command: [0.0, 0.0, 0.0], duration_s: 2.0}     # Each run starts standing and then walks:
-    - {command: [0.25, 0.0, 0.0], duration_s: 5.0}    # a clone of data where every command
-    - {command: [0.5, 0.0, 0.0], duration_s: 5.0}     # began from a fresh stance stood still
-    - {command: [0.0, 0.0, 0.0], duration_s: 2.0, restart: true}   # when a command came while it
-    - {command: [0.5, 0.0, 0.0], duration_s: 5.0}     # stood (measured). Runs restart after
-    - {command: [0.25, 0.0, 0.0], duration_s: 4.0}    # 0.8 m/s: the trot, perturbed, comes out
-    - {command: [0.0, 0.0, 0.0], duration_s: 2.0}     # of it 30-45 % slow.
-    - {command: [0.0, 0.0, 0.0], duration_s: 2.0, restart: true}
+  schedule:                  # in every environment, one after another; restart: a fresh stance.
+    # Starts and stops at every speed, not only steady gaits: a clone of data where every
+    # command began from a fresh stance stood still when a command came while it stood, and one
+    # start per speed was too few for 0.25 m/s (measured). After 0.8 m/s the run restarts:
+    # perturbed, the trot comes out of it slow.
+    - {command: [0.0, 0.0, 0.0], duration_s: 1.0}
+    - {command: [0.25, 0.0, 0.0], duration_s: 3.0}
+    - {command: [0.0, 0.0, 0.0], duration_s: 1.5}
+    - {command: [0.15, 0.0, 0.0], duration_s: 3.0}
+    - {command: [0.0, 0.0, 0.0], duration_s: 1.5}
+    - {command: [0.5, 0.0, 0.0], duration_s: 4.0}
+    - {command: [0.25, 0.0, 0.0], duration_s: 3.0}
+    - {command: [0.0, 0.0, 0.0], duration_s: 1.5}
+    - {command: [0.35, 0.0, 0.0], duration_s: 3.0}
+    - {command: [0.0, 0.0, 0.0], duration_s: 1.5}
+    - {command: [0.25, 0.0, 0.0], duration_s: 3.0}
+    - {command: [0.5, 0.0, 0.0], duration_s: 4.0}
+    - {command: [0.0, 0.0, 0.0], duration_s: 1.5}
+    - {command: [0.65, 0.0, 0.0], duration_s: 4.0}
+    - {command: [0.0, 0.0, 0.0], duration_s: 1.0, restart: true}
     - {command: [0.8, 0.0, 0.0], duration_s: 5.0}
-    - {command: [0.8, 0.0, 0.0], duration_s: 5.0, restart: true}
-    - {command: [0.0, 0.0, 0.0], duration_s: 2.0, restart: true}
-    - {command: [0.0, 0.3, 0.0], duration_s: 5.0}
-    - {command: [0.0, 0.0, 0.0], duration_s: 2.0, restart: true}
-    - {command: [0.0, -0.3, 0.0], duration_s: 5.0}
-    - {command: [0.0, 0.0, 0.0], duration_s: 2.0, restart: true}
-    - {command: [0.0, 0.0, 0.5], duration_s: 4.0}
-    - {command: [0.0, 0.0, 0.0], duration_s: 2.0, restart: true}
-    - {command: [0.0, 0.0, -0.5], duration_s: 4.0}
+    - {command: [0.8, 0.0, 0.0], duration_s: 4.0, restart: true}
+    - {command: [0.0, 0.0, 0.0], duration_s: 1.0, restart: true}
+    - {command: [0.0, 0.3, 0.0], duration_s: 4.0}
+    - {command: [0.0, 0.0, 0.0], duration_s: 1.0, restart: true}
+    - {command: [0.0, -0.3, 0.0], duration_s: 4.0}
+    - {command: [0.0, 0.0, 0.0], duration_s: 1.0, restart: true}
+    - {command: [0.0, 0.0, 0.5], duration_s: 3.0}
+    - {command: [0.0, 0.0, 0.0], duration_s: 1.0, restart: true}
+    - {command: [0.0, 0.0, -0.5], duration_s: 3.0}
   random_segments: 0         # extra segments with commands drawn from task.command ranges
   random_duration_s: 5.0
   restart_each_segment: false  # the default of a segment's restart (the first always restarts)

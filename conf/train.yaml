@@ -19,6 +19,7 @@ train:
   n_steps: 200                      # l_episode: steps per environment per policy iteration
   torch_threads: 1                  # threads for the policy and its updates
   reference: data/reference/trot.parquet   # D for the guided updates (gcpo only): gcpo gen-reference
+  init_from: null                   # a checkpoint (.pt) whose policy starts the run (fine-tuning)
   checkpoint_every: 10              # policy iterations between checkpoints/last.pt
   export: false                     # also write TorchScript + ONNX of the final policy
   eval:                             # deterministic evaluation into metrics.csv (rl/evaluation.py)

@@ -16,6 +16,16 @@ def config_dir() -> Path:
     return Path(__file__).resolve().parent.parent / "conf"
 
 
+def project_path(given: str) -> Path | None:
+    """An existing file at ``given`` (relative to the working directory), else under the
+    project's root (where ``pretrained/`` lives), else None."""
+    path = Path(given)
+    if path.is_file():
+        return path
+    candidate = config_dir().parent / path  # the repository, or gcpo_cli/ of an installed wheel
+    return candidate if not path.is_absolute() and candidate.is_file() else None
+
+
 def compose(stage: str = "env_info", overrides: Sequence[str] = ()) -> DictConfig:
     """The config a stage would run with, as ``gcpo <stage> <overrides>`` composes it."""
     from hydra import compose as hydra_compose

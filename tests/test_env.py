@@ -106,3 +106,20 @@ def test_external_push_moves_the_base():
     assert env.state.base_lin_vel[0, 1] > 0.05 or env.state.base_pos[0, 1] > 0.01
     assert env.sim._push_left[0] <= 0.0
     env.close()
+
+
+def test_commands_are_redrawn_every_resample_interval_within_an_episode():
+    env = make_batch(2, ("task.resample_s=0.01", "task.max_episode_steps=1000"))  # 4 steps
+    obs, _ = env.reset(seed=0)
+    seen = [obs[:, -3:].copy()]
+    answered = []
+    for _ in range(8):
+        obs, _, _, _, info = env.step(np.tile(env.cfg.robot.nominal_q, (2, 1)))
+        seen.append(obs[:, -3:].copy())
+        answered.append(info["command"])
+    changes = [not np.allclose(a, b) for a, b in zip(seen, seen[1:], strict=False)]
+    assert changes == [False, False, False, True, False, False, False, True]
+    np.testing.assert_allclose(answered[3], seen[3], atol=1e-6)  # the step answered the old one
+    low, high = env.cfg.command_low, env.cfg.command_high
+    assert all(((s >= low) & (s <= high)).all() for s in seen)
+    env.close()

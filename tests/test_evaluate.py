@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
-from test_cli import gcpo, run_dirs
+from test_cli import REPO, gcpo, run_dirs
 
 from gcpo_cli.config import compose
 from gcpo_cli.errors import GcpoError
@@ -275,3 +275,22 @@ def test_an_evaluation_repeats_exactly_under_its_seed(tmp_path):
         tables.append(pd.read_parquet(out / "trot" / "delay" / "traces.parquet"))
     pd.testing.assert_frame_equal(tables[0], tables[1])
     assert tables[0]["delay_steps"].max() > 0
+
+
+def test_the_shipped_policy_evaluates_right_after_install(tmp_path):
+    """pretrained/gcpo_policy.pt from any directory, with no stage run before: evaluate finds
+    the checkpoint and, with no network at actuator.path, the one it was trained on."""
+    res = gcpo(
+        "evaluate",
+        "checkpoint=pretrained/gcpo_policy.pt",
+        "scenario=tracking",
+        "debug=smoke",
+        cwd=tmp_path,
+    )
+    assert res.returncode == 0, res.stderr
+    assert "pretrained/anydrive.pt" in res.stderr  # said which network it took
+    (out,) = run_dirs(tmp_path, "evaluate")
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["checkpoint"].endswith("pretrained/gcpo_policy.pt")
+    provenance = json.loads((REPO / "pretrained" / "gcpo_policy.json").read_text())
+    assert {"command", "commit", "budget", "evaluation"} <= set(provenance)

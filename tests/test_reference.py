@@ -127,3 +127,22 @@ def test_the_label_is_the_clean_action_and_the_drives_got_the_noisy_one(smoke_da
     previous = first[[f"action_t-1_{j}" for j in JOINT_NAMES]].to_numpy()[1:]
     np.testing.assert_allclose(previous, first[EXECUTED_COLUMNS].to_numpy()[:-1], atol=1e-6)
     assert np.abs(previous - first[ACTION_COLUMNS].to_numpy()[:-1]).mean() > 0.02
+
+
+def test_steps_since_start_counts_from_each_move_after_standing():
+    from gcpo_cli.reference.dataset import steps_since_start
+
+    command = [0, 0, 0.3, 0.3, 0.3, 0, 0.5, 0.5, 0.4, 0.2, 0.2]  # episode 0; episode 1 below
+    table = pd.DataFrame(
+        {
+            "command_forward": command + [0.2, 0.2],
+            "command_lateral": 0.0,
+            "command_yaw_rate": 0.0,
+        }
+    )
+    keys = np.array([0] * len(command) + [1, 1])
+    far = 10**9
+    got = steps_since_start(table, keys).tolist()
+    # moving from standing at 2 and at 6 (0.5 -> 0.4 is a change of speed, not a start); the
+    # second episode starts moving at its first step
+    assert got == [far, far, 0, 1, 2, far, 0, 1, 2, 3, 4, 0, 1]

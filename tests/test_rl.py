@@ -15,11 +15,11 @@ from gcpo_cli.rl.algorithm import AlgParams, plan
 from gcpo_cli.rl.checkpoint import build_policy, export, policy_from_checkpoint, save_checkpoint
 from gcpo_cli.rl.eta import discard_after_violation
 from gcpo_cli.rl.gae import gae
-from gcpo_cli.rl.guided import GuidedParams, ReferencePool, guided_update
+from gcpo_cli.rl.guided import GuidedParams, ReferencePool, guided_update, imitation_loss
 from gcpo_cli.rl.ppo import PPOParams, backtrack, cost_surrogate, loss_terms, surrogate
 from gcpo_cli.rl.storage import Batch, Rollout
 from gcpo_cli.rl.storage import make_batch as make_ppo_batch
-from gcpo_cli.rl.trainer import ConstraintParams, Curriculum, Trainer
+from gcpo_cli.rl.trainer import ConstraintParams, Curriculum, Exploration, Trainer
 
 ARCH = {"actor_hidden": [32, 16], "critic_hidden": [32, 16], "init_std": 0.1}
 
@@ -360,3 +360,101 @@ def test_checkpoint_round_trip_and_exports_give_the_same_actions(tmp_path):
     session = onnxruntime.InferenceSession(str(onnx_path))
     (onnx_out,) = session.run(None, {"obs": obs.numpy()})
     np.testing.assert_allclose(onnx_out, expected.numpy(), rtol=1e-5, atol=1e-6)
+
+
+def test_imitation_loss_is_the_teachers_nll_without_the_log_std_term(rng):
+    pi = policy()
+    obs = rng.normal(0, 1, (64, OBS_DIM)).astype(np.float32)
+    target = rng.normal(0, 0.1, (64, 12)).astype(np.float32)
+    pool = ReferencePool(obs, target, np.random.default_rng(1))
+    loss = imitation_loss(pi, pool, 64)  # one pass: every pair once
+    with torch.no_grad():
+        var = torch.exp(pi.log_std) ** 2
+        order = pool.order[:64]
+        mu = pi.mean(torch.as_tensor(obs[order]))
+        hand = (((mu - torch.as_tensor(target[order])) ** 2) / (2 * var)).sum(-1).mean()
+    assert float(loss.detach()) == pytest.approx(float(hand), rel=1e-5)
+    loss.backward()
+    assert pi.log_std.grad is None  # sigma is left to the RL objective
+
+
+def test_ar1_exploration_keeps_the_marginal_and_correlates_in_time():
+    t = small_trainer()
+    t.exploration = Exploration("ar1", correlation=0.9)
+    noise, draws = torch.zeros(2000, 12), []
+    for _ in range(400):
+        noise = t._draw_noise(noise, np.zeros(2000, bool))
+        draws.append(noise.clone())
+    x = torch.stack(draws)[100:]  # past the start-up
+    assert float(x.std()) == pytest.approx(1.0, abs=0.03)
+    lag1 = float((x[1:] * x[:-1]).mean() / (x * x).mean())
+    assert lag1 == pytest.approx(0.9, abs=0.02)
+    fresh = t._draw_noise(noise, np.ones(2000, bool))  # a new episode: uncorrelated again
+    assert abs(float((fresh * noise).mean())) < 0.05
+
+
+def test_periodic_evaluation_of_a_standing_policy_scores_the_commands(tmp_path):
+    """A policy that holds the nominal stance stands: its settled forward RMS is the command
+    itself and nothing falls."""
+    from gcpo_cli.config import compose
+    from gcpo_cli.rl.evaluation import EvalParams, PeriodicEvaluation
+    from gcpo_cli.stage import resolved
+
+    plain = resolved(compose("train", ["actuator=pd", "task=walk"]))
+    p = EvalParams(every=1, commands=((0.25, 0, 0), (0.5, 0, 0)), seconds=1.0, settle_s=0.5)
+    evaluation = PeriodicEvaluation(plain, p)
+    pi = policy()
+    with torch.no_grad():
+        pi.actor[-1].weight.zero_()  # the mean is exactly the nominal offset
+    pi.action_offset.copy_(torch.as_tensor(evaluation.env.cfg.robot.nominal_q))
+    out = evaluation(pi)
+    evaluation.close()
+    assert out["eval_falls"] == 0 and out["eval_two_feet_pct"] == 100.0
+    assert out["eval_rms_forward_0.25_0_0"] == pytest.approx(0.25, abs=0.02)
+    assert out["eval_rms_forward_0.5_0_0"] == pytest.approx(0.5, abs=0.02)  # task=walk resamples
+    assert out["eval_rms_forward_max"] == out["eval_rms_forward_0.5_0_0"]  # ... not here
+
+
+def test_init_from_starts_from_a_checkpoints_policy_and_refuses_another_shape(tmp_path):
+    from gcpo_cli.config import compose
+    from gcpo_cli.errors import GcpoError
+    from gcpo_cli.rl.build import initial_policy
+    from gcpo_cli.stage import resolved
+
+    cfg = compose("train", ["actuator=pd", "policy.actor_hidden=[32,16]"])
+    env = make_batch(1)
+    trained = policy(seed=3)
+    trained.log_std.data.fill_(-2.0)
+    arch = {**ARCH, "critic_hidden": list(cfg.policy.critic_hidden)}
+    trained = build_policy(arch, env.cfg.robot.nominal_q)
+    trained.log_std.data.fill_(-2.0)
+    save_checkpoint(tmp_path / "t.pt", {"policy": trained.state_dict()}, arch, resolved(cfg), {})
+    cfg.train.init_from = str(tmp_path / "t.pt")
+    cfg.policy.init_std = ARCH["init_std"]
+    started = initial_policy(cfg, env, env.cfg)
+    for a, b in zip(started.state_dict().values(), trained.state_dict().values(), strict=True):
+        torch.testing.assert_close(a, b, rtol=0, atol=0)
+    cfg.policy.actor_hidden = [64]
+    with pytest.raises(GcpoError, match="train.init_from"):
+        initial_policy(cfg, env, env.cfg)
+    env.close()
+
+
+def test_hcppo_recovery_weights_exactly_the_hard_constraints_pi_k_breaks():
+    t = small_trainer()
+    t.c = dataclasses.replace(t.c, limits=np.zeros(5), recovery_zeta=2.5)  # any cost breaks
+    stats = t.policy_optimization("hcppo")
+    for k, name in enumerate(("joint_speed", "joint_acceleration", "foot_region", "zmp")):
+        broken = t.c.hard[k] and stats[f"cost_{name}"] > 0
+        assert stats[f"zeta_{name}"] == (2.5 if broken else 0.0), name
+    assert stats["zeta_zmp"] == 0.0  # not a hard constraint (the paper leaves ZMP out of hCPPO)
+
+
+def test_start_pairs_are_drawn_in_proportion_to_their_weight(rng):
+    obs = rng.normal(0, 1, (1000, OBS_DIM)).astype(np.float32)
+    obs[:, 0] = np.arange(1000)
+    weights = np.ones(1000)
+    weights[:50] = 20.0  # 50 start pairs at 20x: half of all draws
+    pool = ReferencePool(obs, obs[:, :12], np.random.default_rng(0), weights=weights)
+    drawn = np.concatenate([pool.minibatch(500)[0][:, 0] for _ in range(40)])
+    assert (drawn < 50).mean() == pytest.approx(50 * 20 / (50 * 20 + 950), abs=0.02)

@@ -42,13 +42,9 @@ def gcpo(cwd: Path, *args: str) -> float:
 
 
 def plan_steps(schedule: dict, algo: str, batch: int) -> int:
-    return sum(
-        math.ceil((1.0 - s.alpha) * schedule["c_max"] / batch) * batch
-        if s.phase == "a"
-        else math.ceil(schedule["c_max_hard"] / batch) * batch
-        for s in plan(AlgParams(name=algo, **schedule), batch)
-        if s.kind != "guided"
-    )
+    """Environment steps of Alg. 1's plan: one batch per policy iteration."""
+    steps = plan(AlgParams(name=algo, **schedule), batch)
+    return batch * sum(s.kind != "guided" for s in steps)
 
 
 def schedules(budget: int, teacher: int, seed: int) -> tuple[dict[str, dict], int]:
@@ -95,19 +91,13 @@ def summary(m: pd.DataFrame, offset: int, wall: float) -> dict:
     }
 
 
-def tracking(cwd: Path, where: Path, net: Path, checkpoint: Path | None) -> dict:
+def tracking(cwd: Path, where: Path, net: Path, checkpoint: Path | None, reuse: bool) -> dict:
     agent = ["controller=trot"] if checkpoint is None else [f"checkpoint={checkpoint}"]
-    gcpo(
-        cwd,
-        "evaluate",
-        *agent,
-        "scenario=tracking",
-        f"actuator.path={net}",
-        "evaluate.episodes=8",
-        f"hydra.run.dir={where}",
-    )
     name = "trot" if checkpoint is None else "policy"
-    frame = pd.read_csv(where / name / "tracking" / "summary.csv")
+    summary = where / name / "tracking" / "summary.csv"
+    if not (reuse and summary.is_file()):
+        _evaluate(cwd, where, net, agent)
+    frame = pd.read_csv(summary)
     keep = [
         "command_forward",
         "command_lateral",
@@ -123,6 +113,18 @@ def tracking(cwd: Path, where: Path, net: Path, checkpoint: Path | None) -> dict
     return {"segments": frame[keep].round(4).to_dict("records")}
 
 
+def _evaluate(cwd: Path, where: Path, net: Path, agent: list[str]) -> None:
+    gcpo(
+        cwd,
+        "evaluate",
+        *agent,
+        "scenario=tracking",
+        f"actuator.path={net}",
+        "evaluate.episodes=8",
+        f"hydra.run.dir={where}",
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", type=Path, default=Path("outputs/bench/learning"))
@@ -130,6 +132,12 @@ def main() -> None:
     parser.add_argument("--algos", default="gcpo,cppo,ppo,rsl_rl")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--budget", type=int, default=2_000_000)
+    parser.add_argument(
+        "--override", action="append", default=[], help="a Hydra override for every train run"
+    )
+    parser.add_argument(
+        "--reuse", action="store_true", help="keep runs and evaluations already in --out"
+    )
     args = parser.parse_args()
     out = args.out.resolve()
     out.mkdir(parents=True, exist_ok=True)
@@ -149,7 +157,9 @@ def main() -> None:
     for algo in args.algos.split(","):
         run = out / "runs" / algo
         offset = teacher if algo == "gcpo" else 0
-        if algo == "rsl_rl":
+        if args.reuse and (run / "checkpoints" / "best.pt").is_file():
+            wall = float(pd.read_csv(run / "metrics.csv")["wall_s"].iloc[-1])
+        elif algo == "rsl_rl":
             start = time.perf_counter()
             subprocess.run(
                 [
@@ -179,6 +189,7 @@ def main() -> None:
                 f"actuator.path={net}",
                 f"train.reference={reference}",
                 *(f"algo.schedule.{k}={v}" for k, v in s.items()),
+                *args.override,
                 f"hydra.run.dir={run}",
             )
         m = pd.read_csv(run / "metrics.csv")
@@ -186,14 +197,15 @@ def main() -> None:
         results[algo] = summary(m, offset, wall)
         if algo == "gcpo":
             results[algo]["teacher_steps"] = teacher
-        results[algo]["tracking"] = tracking(
-            out, out / "evaluate" / algo, net, run / "checkpoints" / "best.pt"
-        )
-    results["trot"] = {"tracking": tracking(out, out / "evaluate" / "trot", net, None)}
+        best = run / "checkpoints" / "best.pt"
+        results[algo]["tracking"] = tracking(out, out / "evaluate" / algo, net, best, args.reuse)
+    trot = tracking(out, out / "evaluate" / "trot", net, None, args.reuse)
+    results["trot"] = {"tracking": trot}
     _plot(curves, teacher, out / "learning.png")
     line = {
         "benchmark": "learning",
         "budget": args.budget,
+        "overrides": args.override,
         "results": results,
         "seed": args.seed,
         "machine": MACHINE,
@@ -236,8 +248,9 @@ def _plot(curves: dict[str, pd.DataFrame], teacher: int, path: Path) -> None:
     fig, axes = plt.subplots(1, 4, figsize=(16, 3.6))
     for ax, (col, label) in zip(axes, panels, strict=True):
         for algo, m in curves.items():
-            rows = m[m[col].notna()] if col in m else m.iloc[:0]
-            ax.plot(rows["total_steps"] / 1e6, rows[col], label=algo, marker=".")
+            if col in m:  # rsl_rl's metrics hold the evaluations, not our training figures
+                rows = m[m[col].notna()]
+                ax.plot(rows["total_steps"] / 1e6, rows[col], label=algo, marker=".")
         ax.set(xlabel="environment steps in all (M)", ylabel=label)
     axes[0].axhline(THRESHOLD, color="k", lw=0.5, ls="--")
     axes[0].set_ylim(0, 1.0)

@@ -17,13 +17,13 @@ normaliser's clip of +-10 standard deviations; rsl_rl does not clip).
 from __future__ import annotations
 
 import argparse
-import copy
 import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import torch
+from omegaconf import OmegaConf
 from tensordict import TensorDict
 
 from gcpo_cli.config import compose
@@ -159,7 +159,7 @@ def main() -> None:
     per_iteration = int(t.num_envs) * int(t.n_steps)
     iterations = args.budget // per_iteration
     rows: list[dict] = []
-    best: dict = {"score": -np.inf, "actor": None}
+    best: dict = {"score": -np.inf, "state": None}
     start = time.perf_counter()
 
     def after(r, it, losses, stats) -> None:
@@ -172,7 +172,8 @@ def main() -> None:
             r.alg.train_mode()
             score = -row["eval_rms_forward_max"] - 1e3 * row["eval_falls"]
             if score > best["score"]:
-                best.update(score=score, actor=copy.deepcopy(r.alg.actor))
+                state = {k: v.detach().clone() for k, v in r.alg.actor.state_dict().items()}
+                best.update(score=score, state=state)
         rows.append(row)
         args.out.mkdir(parents=True, exist_ok=True)
         pd.DataFrame(rows).to_csv(args.out / "metrics.csv", index=False)
@@ -181,12 +182,16 @@ def main() -> None:
     runner.learn(iterations)
     env.close()
     evaluation.close()
-    arch = {**dict(composed.policy), "obs_dim": 109}
+    arch = {**OmegaConf.to_container(composed.policy, resolve=True), "obs_dim": 109}
     nominal = env_config(plain).robot.nominal_q
-    policy = to_gcpo(best["actor"], nominal, arch)
-    probe = torch.randn(64, 109) * 0.1 + best["actor"].obs_normalizer._mean.reshape(-1)
+    actor = runner.alg.actor
+    actor.load_state_dict(best["state"])
+    actor.eval()
+    policy = to_gcpo(actor, nominal, arch)
+    norm = actor.obs_normalizer  # probes within our clip of 10 normalised units
+    probe = norm._mean.reshape(-1) + 2.0 * torch.randn(64, 109) * norm._std.reshape(-1)
     with torch.no_grad():
-        theirs = best["actor"](TensorDict({"policy": probe}, batch_size=[64])) + env.nominal
+        theirs = actor(TensorDict({"policy": probe}, batch_size=[64])) + env.nominal
         torch.testing.assert_close(policy.mean(probe), theirs, rtol=1e-4, atol=1e-5)
     info = {"obs_layout": obs_names(), "robot_digest": env_config(plain).robot.digest()}
     info["source"] = "rsl_rl PPO (benchmarks/slow/rsl_rl_ppo.py), converted"

@@ -25,11 +25,18 @@ guided:                             # gcpo_cli/rl/guided.py, fields of GuidedPar
   n_batch: 10                       # literal: full-batch steps per update
   minibatch: 4096                   # fit: pairs per Adam step (it_max = alpha s_max pair visits)
   val_fraction: 0.05                # fit: episodes of D held out for guided_mse_val
+  start_weight: 20.0                # fit: pairs just after a standing robot is told to move,
+  start_window_s: 0.1               # drawn this many times as often (rl/guided.py)
   lr: 1.0e-3
   entropy_decrease: 0.05            # log-std lowered after each guided update
   min_log_std: -2.5
-norm_from_reference: true           # gcpo: the observation normaliser stays D's (re-normalising on
-                                    # rollouts would change the imitated policy under it)
+freeze_norm: true                   # gcpo: the observation normaliser stays D's (re-normalising on
+                                    # rollouts would change the imitated policy under it); also
+                                    # frozen whenever train.init_from gives the policy
+imitation:                          # an imitation term in every RL update (rl/guided.py); not in
+  coef: 0.0                         # the paper: coef max(alpha, floor) x the teacher's actions'
+  minibatch: 1024                   # NLL under the policy (0: off, Alg. 1 as written)
+  floor: 0.0
 critic_warmup: 0                    # first policy iterations that update only the critic
 exploration:                        # gcpo_cli/rl/trainer.py, Exploration
   kind: white                       # white, or ar1: noise correlated over control steps
@@ -53,6 +60,8 @@ constraints:
     terminal_reward: -1.0           # added to the last kept step before a no-go termination
     max_discard: 100                # at most this many violating steps dropped before it
   backtrack: {shrink: 0.5, steps: 10}
+  recovery_zeta: 1.0                # hCPPO: weight of a hard constraint pi_k already breaks (CPO's
+                                    # recovery); 0: the line search alone, which reverted every update
 curriculum:                         # x <- x ** exponent per policy iteration
   noise: {start: 0.1, exponent: 0.995}     # s_c
   reward: {start: 0.3, exponent: 0.997}    # k_c (Hwangbo et al.)

@@ -3,4 +3,4 @@ defaults:
   - gcpo
   - _self_
 name: ppo
-norm_from_reference: false         # no reference set: the running normaliser of the rollouts
+freeze_norm: false                  # no reference set: the running normaliser of the rollouts

@@ -1,6 +1,6 @@
 # @package _global_
 # Constraint following ("Results", Figs. constraint following and unconstrained limits): the final
-# GCPO and PPO policies of guidance_ablation, 5 minutes each at 400 Hz (scenario constraints),
+# GCPO and PPO policies (best.pt) of guidance_ablation, 5 minutes each at 400 Hz (scenario constraints),
 # joint velocity / acceleration violation rates of the hard limits (15 rad/s, 300 rad/s^2) and
 # their KDEs and scatter plots against forward velocity. Paper, in RaiSim: 0.00119 % / 0.00178 %
 # for GCPO, 1.1710 % / 1.2511 % unconstrained.
@@ -17,10 +17,11 @@ reproduce:
     reference: [gen-reference, gen_reference.name=auto, "actuator.path={actuator:weights}"]
     gcpo: [train, experiment=guidance_ablation, algo=gcpo, "actuator.path={actuator:weights}",
            "train.reference={reference:dataset}"]
-    ppo: [train, experiment=guidance_ablation, algo=ppo, "actuator.path={actuator:weights}"]
-    eval_gcpo: [evaluate, experiment=constraint_following, "checkpoint={gcpo}",
+    ppo: [train, experiment=guidance_ablation, algo=ppo, "actuator.path={actuator:weights}",
+          algo.schedule.c_max=96000]
+    eval_gcpo: [evaluate, experiment=constraint_following, "checkpoint={gcpo}/checkpoints/best.pt",
                 "actuator.path={actuator:weights}"]
-    eval_ppo: [evaluate, experiment=constraint_following, "checkpoint={ppo}",
+    eval_ppo: [evaluate, experiment=constraint_following, "checkpoint={ppo}/checkpoints/best.pt",
                "actuator.path={actuator:weights}"]
   plots:
     - [kde, eval_gcpo, eval_ppo]

@@ -1,32 +1,34 @@
 # @package _global_
-# GCPO vs CPPO vs PPO on velocity tracking with one budget ("Results": guided policy updates cut
-# the samples to a trot-like policy from ~1.6 B (CPPO) to 470 M (GCPO); PPO needed >= 2 B and
-# reward tuning). The task, reward, constraints and randomisation are train's defaults; this file
-# fixes the budget, equal for the three: H_a = 8 outer iterations x c_max = 96 k steps, then
-# H_h = 10 x 25.6 k (hCPPO) — about 1 M environment steps each (gcpo spends part on guidance).
+# GCPO vs CPPO vs PPO at one budget ("Results": guided policy updates cut the samples to a
+# trot-like policy from ~1.6 B (CPPO) to 470 M (GCPO); PPO needed >= 2 B and reward tuning):
+# the learning benchmark's settings (experiment=walk: forward 0-0.8 m/s, the actuator network,
+# the paper's randomisation), 2 M environment steps in all for each, gcpo's teacher steps (the
+# DART reference data) included: gcpo runs its Alg. 1 schedule, cppo and ppo an aCPPO phase of
+# 10 x 96 k steps and the same hCPPO phase. Learning is read from the periodic deterministic
+# evaluations (eval_* in metrics.csv); each policy is the run's best.pt (its best evaluation).
 #   gcpo train experiment=guidance_ablation algo=gcpo      # one run
 #   gcpo reproduce guidance_ablation                       # all of it, with figures and report
-train:
-  num_envs: 64
-  workers: 2
-algo:
-  schedule:
-    outer_iterations: 8
-    c_max: 96000
+#   python benchmarks/slow/learning.py                     # the same runs + rsl_rl's PPO
+defaults:
+  - walk
 reproduce:
   about: >-
-    GCPO vs CPPO vs PPO on velocity tracking, same schedule and seed; environment steps until
-    an iteration tracks forward velocity within the threshold (paper: 470 M vs 1.6 B samples).
-  minutes: 45                # measured from scratch: 44.9 min (2 cores, shared with tests)
-  threshold: 0.15            # forward-tracking RMS [m/s] with no termination in the iteration
+    GCPO vs CPPO vs PPO on forward velocity tracking, 2 M environment steps each in all (gcpo's
+    teacher included); environment steps until a deterministic evaluation tracks every command
+    within the threshold without a fall (paper: 470 M vs 1.6 B samples).
+  minutes: 35                # the sum of its steps as measured in the learning benchmark (fit 6,
+                             # data 2, gcpo 11, cppo 7.5, ppo 7 min), not timed end to end
+  threshold: 0.15            # worst settled forward RMS [m/s] over 0.25/0.5/0.8 m/s, no fall
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
     reference: [gen-reference, gen_reference.name=auto, "actuator.path={actuator:weights}"]
     gcpo: [train, experiment=guidance_ablation, algo=gcpo, "actuator.path={actuator:weights}",
            "train.reference={reference:dataset}"]
-    cppo: [train, experiment=guidance_ablation, algo=cppo, "actuator.path={actuator:weights}"]
-    ppo: [train, experiment=guidance_ablation, algo=ppo, "actuator.path={actuator:weights}"]
+    cppo: [train, experiment=guidance_ablation, algo=cppo, "actuator.path={actuator:weights}",
+           algo.schedule.c_max=96000]
+    ppo: [train, experiment=guidance_ablation, algo=ppo, "actuator.path={actuator:weights}",
+          algo.schedule.c_max=96000]
   plots:
-    - [curves, gcpo, cppo, ppo, --y, tracking_rms_forward]
+    - [curves, gcpo, cppo, ppo, --y, eval_rms_forward_max]
+    - [curves, gcpo, cppo, ppo, --y, eval_kappa_joint_acceleration_pct]
     - [curves, gcpo, cppo, ppo, --y, discounted_return]
-    - [curves, gcpo, cppo, ppo, --y, violation_rate_joint_acceleration]

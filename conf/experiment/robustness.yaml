@@ -7,7 +7,7 @@ defaults:
   - override /scenario: all
 reproduce:
   about: >-
-    evaluate scenario=all for the final GCPO policy of guidance_ablation beside the trot
+    evaluate scenario=all for the GCPO policy of guidance_ablation (best.pt) beside the trot
     controller (paper: 17.5 ms delay RMS 0.1736 m/s, weak actuator, 1 g, pushes, +10 % payload).
   minutes: 40                # from scratch (its steps as measured); 14.1 min measured after guidance_ablation
   steps:
@@ -15,7 +15,7 @@ reproduce:
     reference: [gen-reference, gen_reference.name=auto, "actuator.path={actuator:weights}"]
     gcpo: [train, experiment=guidance_ablation, algo=gcpo, "actuator.path={actuator:weights}",
            "train.reference={reference:dataset}"]
-    evaluate: [evaluate, experiment=robustness, "checkpoint={gcpo}",
+    evaluate: [evaluate, experiment=robustness, "checkpoint={gcpo}/checkpoints/best.pt",
                "actuator.path={actuator:weights}"]
   plots:
     - [tracking, evaluate]

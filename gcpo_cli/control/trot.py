@@ -147,6 +147,7 @@ class TrotController:
         self.stance = np.ones((num_envs, 4), dtype=bool)
         self.v_ref = np.zeros((num_envs, 3))  # ramped command: forward, lateral, yaw rate
         self.v_int = np.zeros((num_envs, 2))  # integral of the planar velocity error
+        self.still = np.ones(num_envs, dtype=bool)  # the clock is stopped (standing)
         self.reset(np.arange(num_envs))
 
     def reset(self, env_ids: np.ndarray) -> None:
@@ -157,6 +158,7 @@ class TrotController:
         self.stance[env_ids] = True
         self.v_ref[env_ids] = 0.0
         self.v_int[env_ids] = 0.0
+        self.still[env_ids] = True
 
     def leg_phase(self) -> np.ndarray:
         return (self.phase[:, None] + PHASE_OFFSET) % 1.0
@@ -176,8 +178,15 @@ class TrotController:
         bound = g["integral_limit"] / np.maximum(g["velocity_integral"], 1e-9)
         self.v_int = np.clip(self.v_int + error[:, :2] * dt, -bound, bound)
         yaw_rate = self.v_ref[:, 2] + p.yaw_gain * error[:, 2]
+        stepping = self._stepping(cmd)
+        if p.stand_below > 0:  # told to stand: no integral action (wound up, it walked on)
+            self.v_int[np.abs(cmd).max(axis=1) == 0] = 0.0
 
-        self.phase = np.where(self._stepping(cmd), (self.phase + dt / p.period) % 1.0, self.phase)
+        if p.stand_below > 0:  # a start from standing lifts a pair at once (see _start_phase)
+            starting = stepping & self.still
+            self.phase[starting] = self._start_phase(self.phase[starting])
+            self.still = ~stepping
+        self.phase = np.where(stepping, (self.phase + dt / p.period) % 1.0, self.phase)
         psi = self.leg_phase()
         stance = psi < p.duty
         lifted = self.stance & ~stance
@@ -186,6 +195,7 @@ class TrotController:
 
         # stance feet: carried backwards at the commanded speed, plus velocity feedback
         drift = v_cmd + g["stance_gain"] * error[:, :2] + g["velocity_integral"] * self.v_int
+        drift[~stepping] = 0.0  # standing still: the feet stay where they are
         moved = self.feet[..., :2] - drift[:, None, :] * dt
         moved = _yaw_step(moved, -yaw_rate * dt)
         t_stance = p.period * p.duty
@@ -236,6 +246,14 @@ class TrotController:
         )
         all_down = (self.phase % 0.5) < (self.p.duty - 0.5)
         return ~(still & all_down)
+
+    def _start_phase(self, phase: np.ndarray) -> np.ndarray:
+        """The next lift-off from an all-feet-down phase: the end of the pairs' overlap. Waiting
+        there for the clock would make the start a matter of time no observation shows (a
+        clone of such data stood on when a command came); lifting at once makes it a function
+        of the state: standing, and a command."""
+        overlap = self.p.duty - 0.5
+        return np.where(phase % 1.0 < 0.5, overlap, 0.5 + overlap)
 
     def _load_share(self, psi: np.ndarray) -> np.ndarray:
         """Each foot's share of the weight, (N, 4): ramps in and out over the double-support

@@ -222,8 +222,11 @@ class ProcessVectorEnv(VectorEnv):
 
     def _call(self, command: str, payload: Any = None) -> list:
         """Send a command to the workers, run it on the local shard, gather the replies."""
-        for conn in self._conns:
-            conn.send((command, payload))
+        for w, conn in enumerate(self._conns):
+            try:
+                conn.send((command, payload))
+            except (BrokenPipeError, ConnectionError, OSError):  # died since the last reply
+                self._died(w, command)
         if command == "step":
             results = [self._local.step()]
         elif command == "reset":
@@ -249,17 +252,21 @@ class ProcessVectorEnv(VectorEnv):
                     raise EOFError
             status, value = conn.recv()
         except (EOFError, ConnectionError):
-            proc.join(timeout=1)
-            raise WorkerError(
-                f"environment worker {w + 1} (pid {proc.pid}) died during '{command}' "
-                f"(exit code {proc.exitcode}); this batch is discarded"
-            ) from None
+            self._died(w, command)
         if status == "error":
             raise WorkerError(
                 f"environment worker {w + 1} (pid {proc.pid}) failed during '{command}': "
                 f"{value}; this batch is discarded"
             )
         return value
+
+    def _died(self, w: int, command: str) -> None:
+        proc = self._procs[w]
+        proc.join(timeout=1)
+        raise WorkerError(
+            f"environment worker {w + 1} (pid {proc.pid}) died during '{command}' "
+            f"(exit code {proc.exitcode}); this batch is discarded"
+        ) from None
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         command = None if not options else options.get("command")

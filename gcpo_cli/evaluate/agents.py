@@ -12,40 +12,17 @@ import numpy as np
 
 from gcpo_cli.control.trot import TrotController, TrotParams
 from gcpo_cli.env.config import EnvConfig
-from gcpo_cli.env.layout import OBS_DIM, obs_names
-from gcpo_cli.errors import GcpoError
-from gcpo_cli.robot import RobotDescription
 
 
 def checkpoint_path(given: str) -> Path:
-    """A ``.pt`` file as given, or a train run directory's ``checkpoints/last.pt``."""
+    """A ``.pt`` file as given (or under the project's root: pretrained/gcpo_policy.pt from any
+    directory), or a train run directory's ``checkpoints/last.pt``."""
+    from gcpo_cli.config import project_path
+
     path = Path(given)
     if path.is_dir():
-        path = path / "checkpoints" / "last.pt"
-    return path
-
-
-def check_checkpoint(payload: dict, path: Path, env_cfg: EnvConfig) -> None:
-    """The policy must read this observation layout and have been trained on this robot."""
-    norm = payload["trainer"]["policy"].get("norm.mean")
-    layout = payload.get("info", {}).get("obs_layout")
-    if (norm is not None and norm.numel() != OBS_DIM) or (
-        layout is not None and list(layout) != obs_names()
-    ):
-        width = norm.numel() if norm is not None else len(layout)
-        raise GcpoError(
-            f"checkpoint: '{path}' was trained for a different observation layout "
-            f"({width} inputs, this toolkit's is {OBS_DIM}: gcpo env-info lists it)"
-        )
-    robot_cfg = payload.get("config", {}).get("robot")
-    if robot_cfg is None:
-        raise GcpoError(f"checkpoint: '{path}' holds no robot description (config.robot)")
-    trained = RobotDescription.from_config(robot_cfg).digest()
-    if trained != env_cfg.robot.digest():
-        raise GcpoError(
-            f"checkpoint: '{path}' was trained for a different robot (description {trained}, "
-            f"this evaluation's robot is {env_cfg.robot.digest()}; check the robot.* overrides)"
-        )
+        return path / "checkpoints" / "last.pt"
+    return project_path(given) or path
 
 
 class PolicyAgent:

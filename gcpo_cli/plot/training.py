@@ -13,6 +13,8 @@ from gcpo_cli.plot import sources
 from gcpo_cli.plot.figure import CYCLE, colour, save, styled
 
 Y_LABELS = {
+    "eval_rms_forward_max": "worst settled forward RMS, evaluation (m/s)",
+    "eval_kappa_joint_acceleration_pct": "κ |q̈| > 300 rad/s², evaluation (% steps)",
     "discounted_return": "average discounted episodic reward",
     "reward_mean": "mean reward per step",
 }
@@ -29,6 +31,9 @@ def _metrics(run: Path, y: str) -> tuple[pd.DataFrame, dict]:
         raise GcpoError(
             f"plot curves: '{run}/metrics.csv' has no column '{y}': --y one of {numeric}"
         )
+    # sparse columns (eval_*: every train.eval.every iterations) are drawn at their rows only;
+    # an infinite value (an evaluation with a fall scores inf) is left out too
+    frame = frame[np.isfinite(frame[y].to_numpy(dtype=float))]
     return frame, cfg
 
 
@@ -68,7 +73,7 @@ def curves(runs: list[Path], out: Path, fmt: str, y: str = "discounted_return") 
                 mean, std = stack.mean(axis=0), stack.std(axis=0)
                 label = f"{key}, {len(members)} seeds"
                 ax.fill_between(x, mean - std, mean + std, color=c, alpha=0.2, lw=0)
-            ax.plot(x, mean, color=c, label=label)
+            ax.plot(x, mean, color=c, label=label, marker="." if y.startswith("eval_") else None)
             meta["series"].append(
                 {
                     "label": label,

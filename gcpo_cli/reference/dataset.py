@@ -83,7 +83,26 @@ def load_dataset(path: str | Path, robot_digest: str) -> tuple[np.ndarray, np.nd
         raise GcpoError(f"reference dataset '{path}' contains NaN or Inf values")
     keys = table["env"].to_numpy(np.int64) * 1_000_000 + table["episode"].to_numpy(np.int64)
     meta["episode_keys"] = keys
+    meta["since_start"] = steps_since_start(table, keys)
     return obs, actions, meta
+
+
+def steps_since_start(table: pd.DataFrame, keys: np.ndarray) -> np.ndarray:
+    """(T,) control steps since the robot was last told to move after standing (a zero command,
+    or the episode's start, followed by a nonzero one); a large number where it was not."""
+    command = table[["command_forward", "command_lateral", "command_yaw_rate"]].to_numpy()
+    moving = np.abs(command).max(axis=1) > 0
+    out = np.full(len(table), 10**9, dtype=np.int64)
+    for key in np.unique(keys):  # rows of one episode are consecutive steps, in order
+        rows = np.flatnonzero(keys == key)
+        onset = moving[rows] & ~np.concatenate([[False], moving[rows][:-1]])
+        last = -(10**9)
+        for i, r in enumerate(rows):
+            if onset[i]:
+                last = i
+            if moving[r]:
+                out[r] = i - last
+    return out
 
 
 def _check_time(path: Path, table: pd.DataFrame) -> None:

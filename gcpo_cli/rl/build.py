@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
@@ -10,8 +12,8 @@ from gcpo_cli.env.config import KAPPA_NAMES
 from gcpo_cli.errors import require
 from gcpo_cli.reference.dataset import load_dataset
 from gcpo_cli.rl.algorithm import AlgParams
-from gcpo_cli.rl.checkpoint import build_policy
-from gcpo_cli.rl.guided import GuidedParams, ReferencePool
+from gcpo_cli.rl.checkpoint import build_policy, check_checkpoint, load_checkpoint
+from gcpo_cli.rl.guided import GuidedParams, ImitationParams, ReferencePool
 from gcpo_cli.rl.ppo import PPOParams
 from gcpo_cli.rl.trainer import ConstraintParams, Curriculum, Exploration, Trainer
 
@@ -38,6 +40,14 @@ def validate_algo(cfg: DictConfig) -> None:
     PPOParams(**a.ppo)
     GuidedParams(**a.guided)
     Exploration(**a.exploration)
+    ImitationParams(**a.imitation)
+    init = cfg.train.get("init_from")
+    require(
+        init is None or Path(str(init)).is_file(),
+        "train.init_from",
+        init,
+        "a checkpoint file (.pt) whose policy starts the run",
+    )
 
 
 def policy_arch(cfg: DictConfig, env) -> dict:
@@ -56,23 +66,44 @@ def constraint_params(c: DictConfig) -> ConstraintParams:
         eta_max_discard=int(c.eta.max_discard),
         backtrack_shrink=float(c.backtrack.shrink),
         backtrack_steps=int(c.backtrack.steps),
+        recovery_zeta=float(c.get("recovery_zeta", 1.0)),
     )
+
+
+def initial_policy(cfg: DictConfig, env, env_cfg):
+    """A fresh policy, or with ``train.init_from`` the policy of that checkpoint (weights,
+    normaliser and log-std; its optimiser state and counters are not taken): fine-tuning a
+    trained or shipped policy. Its architecture must be the run's."""
+    arch = policy_arch(cfg, env)
+    policy = build_policy(arch, env_cfg.robot.nominal_q)
+    init = cfg.train.get("init_from")
+    if init is not None:
+        payload = load_checkpoint(init)
+        check_checkpoint(payload, Path(str(init)), env_cfg)
+        saved = {k: v for k, v in payload["arch"].items() if k != "obs_dim"}
+        mine = {k: v for k, v in arch.items() if k != "obs_dim"}
+        require(saved == mine, "train.init_from", str(init), f"a policy of the run's shape {mine}")
+        policy.load_state_dict(payload["trainer"]["policy"])
+    return policy
 
 
 def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int) -> Trainer:
     """The Trainer for ``cfg.algo`` and ``cfg.policy`` on ``env``."""
     a = cfg.algo
     guided = GuidedParams(**a.guided)
-    policy = build_policy(policy_arch(cfg, env), env_cfg.robot.nominal_q)
+    policy = initial_policy(cfg, env, env_cfg)
     pool = None
     if a.name == "gcpo":
         obs, actions, meta = load_dataset(cfg.train.reference, env_cfg.robot.digest())
+        window = guided.start_window_s / env_cfg.control_dt
+        start = meta["since_start"] < window
         pool = ReferencePool(
             obs,
             actions,
             np.random.default_rng(cfg.seed),
             meta["episode_keys"],
             guided.val_fraction if guided.mode == "fit" else 0.0,
+            np.where(start, guided.start_weight, 1.0) if guided.mode == "fit" else None,
         )
     k = a.curriculum
     return Trainer(
@@ -88,5 +119,6 @@ def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int) -> Trainer:
         int(cfg.seed),
         Exploration(**a.exploration),
         int(a.critic_warmup),
-        bool(a.norm_from_reference),
+        bool(a.freeze_norm) or cfg.train.get("init_from") is not None,
+        ImitationParams(**a.imitation),
     )

@@ -14,10 +14,11 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from gcpo_cli.env.config import KAPPA_NAMES
-from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
+from gcpo_cli.env.config import KAPPA_NAMES, EnvConfig
+from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM, obs_names
 from gcpo_cli.errors import GcpoError
 from gcpo_cli.rl.policy import ActorCritic
+from gcpo_cli.robot import RobotDescription
 from gcpo_cli.runs import atomic_write
 
 FORMAT = "gcpo-checkpoint/1"
@@ -67,6 +68,29 @@ def load_checkpoint(path: str | Path) -> dict:
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise GcpoError(f"checkpoint: '{path}' is not a gcpo training checkpoint ({FORMAT})")
     return payload
+
+
+def check_checkpoint(payload: dict, path: Path, env_cfg: EnvConfig) -> None:
+    """The policy must read this observation layout and have been trained on this robot."""
+    norm = payload["trainer"]["policy"].get("norm.mean")
+    layout = payload.get("info", {}).get("obs_layout")
+    if (norm is not None and norm.numel() != OBS_DIM) or (
+        layout is not None and list(layout) != obs_names()
+    ):
+        width = norm.numel() if norm is not None else len(layout)
+        raise GcpoError(
+            f"checkpoint: '{path}' was trained for a different observation layout "
+            f"({width} inputs, this toolkit's is {OBS_DIM}: gcpo env-info lists it)"
+        )
+    robot_cfg = payload.get("config", {}).get("robot")
+    if robot_cfg is None:
+        raise GcpoError(f"checkpoint: '{path}' holds no robot description (config.robot)")
+    trained = RobotDescription.from_config(robot_cfg).digest()
+    if trained != env_cfg.robot.digest():
+        raise GcpoError(
+            f"checkpoint: '{path}' was trained for a different robot (description {trained}, "
+            f"this evaluation's robot is {env_cfg.robot.digest()}; check the robot.* overrides)"
+        )
 
 
 def policy_from_checkpoint(payload: dict) -> ActorCritic:

@@ -15,6 +15,12 @@ to the teacher with the weight alpha. Whole episodes (``val_fraction`` of them) 
 and their MSE is logged after every update (``guided_mse_val``): imitation is judged on states
 the fit did not see.
 
+Starts are weighted (``start_weight``): when a standing robot is told to move, the teacher's
+first few actions decide whether it walks off, and they are a fraction of a percent of D. Fitted
+uniformly, a clone's error on them was 4.5 times its average and it stood on under a 0.25 m/s
+command; with those pairs (the first ``start_window_s``) drawn 20 times as often it walked off
+(measured on one fit). With weights, minibatches are drawn with replacement in proportion.
+
 Either way the policy's log-std is lowered by ``entropy_decrease`` afterwards (not below
 ``min_log_std``): the paper found that without it "the policy search still preferred
 exploration"; and the observation normaliser first takes in the reference states, which are
@@ -43,6 +49,10 @@ class GuidedParams:
     mode: str = "fit"  # literal (Alg. 1 as written) or fit (to convergence; module docstring)
     minibatch: int = 4096  # fit: pairs per Adam step
     val_fraction: float = 0.05  # fit: share of D's episodes held out for the logged MSE
+    # fit: pairs in the first start_window_s after the robot, standing, is told to move are
+    # drawn start_weight times as often (module docstring); 1: uniform
+    start_weight: float = 1.0
+    start_window_s: float = 0.1
 
     def __post_init__(self) -> None:
         require(self.mode in MODES, "algo.guided.mode", self.mode, f"one of {list(MODES)}")
@@ -53,6 +63,8 @@ class GuidedParams:
             self.val_fraction,
             "a fraction in [0, 1)",
         )
+        require(self.start_weight >= 1, "algo.guided.start_weight", self.start_weight, ">= 1")
+        require(self.start_window_s >= 0, "algo.guided.start_window_s", self.start_window_s, ">= 0")
 
 
 class ReferencePool:
@@ -66,6 +78,7 @@ class ReferencePool:
         rng: np.random.Generator,
         episodes: np.ndarray | None = None,
         val_fraction: float = 0.0,
+        weights: np.ndarray | None = None,
     ) -> None:
         self.obs, self.actions = obs.astype(np.float32), actions.astype(np.float32)
         self.rng = rng
@@ -78,6 +91,10 @@ class ReferencePool:
         self.remaining = rng.permutation(self.train_idx)  # literal: what is left of D
         self.order = rng.permutation(self.train_idx)  # fit: the current pass
         self.cursor = 0
+        self.p = None  # fit with weights: drawn in proportion, with replacement
+        if weights is not None and not np.all(weights[self.train_idx] == 1):
+            w = weights[self.train_idx].astype(float)
+            self.p = w / w.sum()
 
     def __len__(self) -> int:
         return len(self.remaining)
@@ -88,7 +105,11 @@ class ReferencePool:
         return self.obs[used], self.actions[used]
 
     def minibatch(self, size: int) -> tuple[np.ndarray, np.ndarray]:
-        """The next ``size`` pairs of the current shuffled pass (fit); a new pass when done."""
+        """The next ``size`` pairs of the current shuffled pass (fit); a new pass when done. With
+        weights, ``size`` pairs drawn in proportion to them instead."""
+        if self.p is not None:
+            used = self.rng.choice(self.train_idx, size, p=self.p)
+            return self.obs[used], self.actions[used]
         if self.cursor + size > len(self.order):
             self.order, self.cursor = self.rng.permutation(self.train_idx), 0
         used = self.order[self.cursor : self.cursor + size]
@@ -111,6 +132,33 @@ class ReferencePool:
         self.order = state["order"].numpy().copy()
         self.cursor = int(state["cursor"])
         self.rng.bit_generator.state = state["rng"]
+
+
+@dataclass(frozen=True)
+class ImitationParams:
+    """An imitation term in the RL updates (not in the paper, ``algo.imitation``): every PPO
+    minibatch also minimises ``coef`` max(alpha, ``floor``) times the teacher's actions'
+    negative log-likelihood under the policy on ``minibatch`` reference pairs, without the
+    log-std term (sum_j (mu_j(s) - a*_j)^2 / (2 sigma_j^2), sigma held fixed). Divided by the
+    policy's variance, it weighs as much as the PPO surrogate however small sigma is. Alg. 1's
+    guided updates pull the policy back to the teacher once per outer iteration; this holds it
+    there within every update, decaying with alpha as they do."""
+
+    coef: float = 0.0  # 0: off
+    minibatch: int = 1024
+    floor: float = 0.0  # alpha's floor (0: no imitation in the hCPPO phase, where alpha = 0)
+
+    def __post_init__(self) -> None:
+        require(self.coef >= 0, "algo.imitation.coef", self.coef, ">= 0 (0: off)")
+        require(self.minibatch >= 1, "algo.imitation.minibatch", self.minibatch, ">= 1")
+        require(0 <= self.floor <= 1, "algo.imitation.floor", self.floor, "in [0, 1]")
+
+
+def imitation_loss(policy: ActorCritic, pool: ReferencePool, size: int) -> torch.Tensor:
+    """sum_j (mu_j(s) - a*_j)^2 / (2 sigma_j^2), averaged over ``size`` reference pairs."""
+    obs, target = (torch.as_tensor(a) for a in pool.minibatch(size))
+    var = policy.log_std.detach().exp() ** 2
+    return (((policy.mean(obs) - target) ** 2) / (2 * var)).sum(-1).mean()
 
 
 def _mse(policy: ActorCritic, obs: torch.Tensor, target: torch.Tensor) -> float:

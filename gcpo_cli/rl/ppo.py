@@ -107,10 +107,12 @@ def update(
     zeta: torch.Tensor,
     generator: torch.Generator,
     critic_only: bool = False,
+    imitation: Callable[[], torch.Tensor] | None = None,
 ) -> dict[str, float]:
     """Epochs of minibatch Adam steps with KL early stopping; mean of each term. With
     ``critic_only`` only the value loss is minimised (the actor and log-std stay as they are)
-    and the learning rate is not adapted."""
+    and the learning rate is not adapted. ``imitation``, when given, is added to every
+    minibatch's loss (an imitation term on reference pairs, weighted already)."""
     n = len(b.obs)
     size = max(1, n // p.minibatches)
     sums: dict[str, float] = {}
@@ -119,6 +121,9 @@ def update(
         order = torch.randperm(n, generator=generator)
         for start in range(0, n - size + 1, size):
             terms = loss_terms(policy, b, order[start : start + size], p, zeta)
+            if imitation is not None and not critic_only:
+                terms["imitation_loss"] = imitation()
+                terms["loss"] = terms["loss"] + terms["imitation_loss"]
             optimizer.zero_grad()
             (terms["value_loss"] if critic_only else terms["loss"]).backward()
             require_finite_gradients(policy)

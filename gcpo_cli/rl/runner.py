@@ -89,7 +89,10 @@ class Runner:
         index = t.plan_index
         step = self.steps[index]
         start = time.perf_counter()
-        stats = t.guided(step.it_max) if step.kind == "guided" else t.policy_optimization(step.kind)
+        if step.kind == "guided":
+            stats = t.guided(step.it_max)
+        else:
+            stats = t.policy_optimization(step.kind, step.alpha)
         took = time.perf_counter() - start
         row = {
             "plan_index": index,

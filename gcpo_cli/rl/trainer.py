@@ -27,7 +27,13 @@ from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM, obs_names
 from gcpo_cli.env.violations import kappa_rates, kappa_violated
 from gcpo_cli.errors import require
 from gcpo_cli.rl.finite import require_finite
-from gcpo_cli.rl.guided import GuidedParams, ReferencePool, guided_update
+from gcpo_cli.rl.guided import (
+    GuidedParams,
+    ImitationParams,
+    ReferencePool,
+    guided_update,
+    imitation_loss,
+)
 from gcpo_cli.rl.policy import ActorCritic
 from gcpo_cli.rl.ppo import PPOParams, backtrack, constraint_surrogate, update
 from gcpo_cli.rl.storage import Rollout, make_batch
@@ -43,6 +49,12 @@ class ConstraintParams:
     eta_max_discard: int
     backtrack_shrink: float = 0.5
     backtrack_steps: int = 10
+    # hCPPO where pi_k already breaks a hard limit d_i: that constraint's surrogate is also
+    # minimised in the update (weight recovery_zeta), as CPO's recovery step does (Achiam et al.
+    # 2017), so that the update's direction lowers it and the line search can accept a step.
+    # Without it, any update whose direction raised one of the four hard surrogates was
+    # reverted at every step size: all of them were, measured (hcppo_step 0 throughout).
+    recovery_zeta: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -94,7 +106,8 @@ class Trainer:
         seed: int,
         exploration: Exploration | None = None,
         critic_warmup: int = 0,
-        norm_from_reference: bool = False,
+        freeze_norm: bool = False,
+        imitation: ImitationParams | None = None,
     ) -> None:
         self.env, self.policy, self.n_steps = env, policy, n_steps
         self.ppo, self.c, self.curriculum, self.guided_params = ppo, constraints, curriculum, guided
@@ -105,9 +118,10 @@ class Trainer:
         # policy's own rollouts): a critic that starts from nothing would otherwise pull the
         # imitated policy off its gait
         self.critic_warmup = critic_warmup
-        # keep the normaliser of the reference states: renormalising on rollout states (other
-        # commands, other noise) would change the imitated policy's function under it
-        self.norm_from_reference = norm_from_reference and pool is not None
+        # keep the normaliser the policy was imitated (or loaded) with: renormalising on rollout
+        # states (other commands, other noise) would change the policy's function under it
+        self.freeze_norm = freeze_norm
+        self.imitation = imitation or ImitationParams()
         self.optimizer = torch.optim.Adam(policy.parameters(), lr=lr)
         self.guided_optimizer = torch.optim.Adam(policy.actor.parameters(), lr=guided.lr)
         self.generator = torch.Generator().manual_seed(seed)
@@ -199,13 +213,14 @@ class Trainer:
         stats.update({f"violation_rate_{k}": v for k, v in kappa_rates(r.costs).items()})
         return stats
 
-    def policy_optimization(self, kind: str) -> dict[str, float]:
-        """Collect, then update with ``kind`` in {"ppo", "acppo", "hcppo"}."""
+    def policy_optimization(self, kind: str, alpha: float = 0.0) -> dict[str, float]:
+        """Collect, then update with ``kind`` in {"ppo", "acppo", "hcppo"}; ``alpha`` is Alg. 1's
+        guidance weight at this step (it scales the optional imitation term)."""
         tick = time.perf_counter()
         stats = self.collect()
         stats["collect_s"] = time.perf_counter() - tick
         tick = time.perf_counter()
-        if not self.norm_from_reference:
+        if not self.freeze_norm:
             self.policy.norm.update(torch.as_tensor(self.rollout.obs.reshape(-1, self.obs_dim)))
         batch = make_batch(
             self.rollout,
@@ -216,12 +231,31 @@ class Trainer:
             self.c.eta_terminal_reward,
         )
         zeta = torch.as_tensor(self.c.zeta if kind == "acppo" else np.zeros_like(self.c.zeta))
+        if kind == "hcppo":  # recovery: the hard constraints pi_k breaks enter the update
+            broken = self.c.hard & (batch.mean_costs.numpy() > self.c.limits)
+            zeta = torch.as_tensor(self.c.recovery_zeta * broken.astype(float))
         actor = [*self.policy.actor.parameters(), self.policy.log_std]
         old = [p.detach().clone() for p in actor]
         warming = self.iteration < self.critic_warmup
+        weight = self.imitation.coef * max(alpha, self.imitation.floor)
+        imitate = None
+        if weight > 0 and self.pool is not None:
+            size = self.imitation.minibatch
+
+            def imitate():
+                return weight * imitation_loss(self.policy, self.pool, size)
+
         terms = update(
-            self.policy, self.optimizer, batch, self.ppo, zeta.float(), self.generator, warming
+            self.policy,
+            self.optimizer,
+            batch,
+            self.ppo,
+            zeta.float(),
+            self.generator,
+            warming,
+            imitate,
         )
+        stats["imitation_weight"] = weight
         stats["critic_only"] = float(warming)
         if kind == "hcppo" and not warming:
             which = torch.as_tensor(self.c.hard)

@@ -28,8 +28,9 @@ from gcpo_cli.env.violations import kappa_limit_text
 from gcpo_cli.errors import require
 from gcpo_cli.evaluate import metrics, report
 from gcpo_cli.evaluate import scenario as sc
-from gcpo_cli.evaluate.agents import PolicyAgent, TrotAgent, check_checkpoint, checkpoint_path
+from gcpo_cli.evaluate.agents import PolicyAgent, TrotAgent, checkpoint_path
 from gcpo_cli.evaluate.runner import run_batch
+from gcpo_cli.rl.checkpoint import check_checkpoint
 from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
 from gcpo_cli.stage import resolved
 
@@ -81,7 +82,37 @@ def _checkpoint(cfg: DictConfig, env: EnvConfig) -> dict:
     return payload
 
 
+def trained_network(cfg: DictConfig, say: bool = False) -> DictConfig:
+    """``cfg`` with ``actuator.path`` set to the network the checkpoint was trained on, when no
+    network is at the configured path and the checkpoint's own is found (as given, or under the
+    project's root: the shipped pretrained/anydrive.pt). So ``gcpo evaluate
+    checkpoint=pretrained/gcpo_policy.pt`` runs right after install; a given network always wins."""
+    from gcpo_cli.config import project_path
+    from gcpo_cli.rl.checkpoint import load_checkpoint
+
+    act = cfg.actuator
+    if act.type != "net" or Path(str(act.path)).is_file() or cfg.checkpoint is None:
+        return cfg
+    path = checkpoint_path(str(cfg.checkpoint))
+    if not path.is_file():
+        return cfg
+    trained = load_checkpoint(path).get("config", {}).get("actuator", {})
+    found = project_path(str(trained.get("path"))) if trained.get("type") == "net" else None
+    if found is None:
+        return cfg
+    cfg = cfg.copy()
+    cfg.actuator.path = str(found)
+    if say:
+        print(
+            f"gcpo: actuator.path: no network at '{act.path}'; using the one {path} was trained on, "
+            f"'{found}'",
+            file=sys.stderr,
+        )
+    return cfg
+
+
 def validate(cfg: DictConfig) -> None:
+    cfg = trained_network(cfg)
     env = env_config(resolved(cfg))
     ev = cfg.evaluate
     for key in ("num_envs_max", "workers"):
@@ -108,6 +139,7 @@ def validate(cfg: DictConfig) -> None:
 def run(cfg: DictConfig) -> None:
     import torch
 
+    cfg = trained_network(cfg, say=True)
     seed_everything(cfg.seed)
     torch.set_num_threads(int(cfg.evaluate.torch_threads))
     plain = resolved(cfg)

@@ -87,3 +87,27 @@ def test_a_worker_whose_simulator_raises_is_reported_not_hung_on():
             env.step(np.zeros((4, 12)))
     finally:
         env.close()
+
+
+def test_a_worker_killed_between_calls_is_reported_at_the_next_send():
+    """The race behind a once-flaky test: the worker dies after its last reply, before the
+    parent's next command. Sending to its closed pipe raised a BrokenPipeError traceback; it is
+    the same WorkerError as a death seen while waiting, whatever the command."""
+    plain = resolved(compose("env_info", ["actuator=pd"]))
+    for call in ("set_curriculum", "step", "reset"):
+        env = ProcessVectorEnv(plain, num_envs=2, workers=2)
+        try:
+            env.reset(seed=0)
+            proc = env._procs[0]
+            os.kill(proc.pid, signal.SIGKILL)
+            proc.join(timeout=10)
+            assert not proc.is_alive()
+            with pytest.raises(WorkerError, match="worker 1 .* died"):
+                if call == "set_curriculum":
+                    env.set_curriculum(0.5, 0.5)
+                elif call == "step":
+                    env.step(np.zeros((2, 12)))
+                else:
+                    env.reset(seed=1)
+        finally:
+            env.close()

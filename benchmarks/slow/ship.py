@@ -1,0 +1,83 @@
+"""Copy the learning benchmark's best GCPO policy and its actuator network into ``pretrained/``.
+
+``pretrained/gcpo_policy.pt`` is the benchmark's ``runs/gcpo/checkpoints/best.pt`` reduced to
+what evaluation and fine-tuning need (the policy: weights, normaliser, log-std; no optimiser
+state), its config's ``actuator.path`` pointing at ``pretrained/anydrive.pt``, the network it
+was trained on. Each gets a JSON of provenance: the commands, the commit, the budget and the
+evaluation figures, read from the benchmark's own files. Usage:
+``python benchmarks/slow/ship.py --bench outputs/bench/learning --net-command "gcpo fit-actuator"``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+from gcpo_cli.rl.checkpoint import load_checkpoint, save_checkpoint
+
+NET = "pretrained/anydrive.pt"
+
+
+def commit() -> str:
+    out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True)
+    return out.stdout.strip() or "unknown"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--bench", type=Path, required=True, help="the benchmark's --out")
+    parser.add_argument("--net", type=Path, required=True, help="the network it trained on")
+    parser.add_argument("--net-command", default="gcpo fit-actuator", help="what fitted it")
+    parser.add_argument("--net-commit", default=None, help="the commit that fitted it")
+    parser.add_argument("--out", type=Path, default=Path("pretrained"))
+    args = parser.parse_args()
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    results = json.loads((args.bench / "results.json").read_text())
+    gcpo = results["results"]["gcpo"]
+    sidecar = json.loads(args.net.with_suffix(".json").read_text())
+    shutil.copyfile(args.net, out / "anydrive.pt")
+    net_info = {
+        "file": NET,
+        "what": "actuator network (Hwangbo et al. 2019) of the analytic series-elastic drive",
+        "command": args.net_command,
+        "commit": args.net_commit or commit(),
+        "seed": sidecar["seed"],
+        "validation_rmse_nm": sidecar["rmse_nm"],
+        "samples": sidecar["samples"],
+    }
+    (out / "anydrive.json").write_text(json.dumps(net_info, indent=1) + "\n")
+
+    payload = load_checkpoint(args.bench / "runs" / "gcpo" / "checkpoints" / "best.pt")
+    config = payload["config"]
+    config["actuator"]["path"] = NET
+    config["train"]["reference"] = "data/reference/walk.parquet (not shipped)"
+    state = {"policy": payload["trainer"]["policy"], "counters": payload["trainer"]["counters"]}
+    info = {**payload["info"], "shipped_from": str(args.bench / "runs/gcpo/checkpoints/best.pt")}
+    save_checkpoint(out / "gcpo_policy.pt", state, payload["arch"], config, info)
+    policy_info = {
+        "file": "pretrained/gcpo_policy.pt",
+        "what": "the best GCPO policy of the learning benchmark (its best periodic evaluation)",
+        "command": f"python benchmarks/slow/learning.py --out {args.bench} --net {args.net}",
+        "commit": commit(),
+        "seed": results["seed"],
+        "budget": results["budget"],
+        "env_steps": gcpo["env_steps"],
+        "teacher_steps": gcpo["teacher_steps"],
+        "picked_at_env_steps": gcpo["best_eval_at_steps"],
+        "network": NET,
+        "evaluation": {
+            "periodic (train.eval) at the pick": {"worst_settled_rms": gcpo["best_eval_rms_max"]},
+            "gcpo evaluate scenario=tracking, 8 episodes": gcpo["tracking"],
+        },
+        "machine": results["machine"],
+    }
+    (out / "gcpo_policy.json").write_text(json.dumps(policy_info, indent=1) + "\n")
+    print(json.dumps({"shipped": [str(p) for p in sorted(out.iterdir())]}))
+
+
+if __name__ == "__main__":
+    main()
