@@ -104,8 +104,8 @@ def trained_network(cfg: DictConfig, say: bool = False) -> DictConfig:
     cfg.actuator.path = str(found)
     if say:
         print(
-            f"gcpo: actuator.path: no network at '{act.path}'; using the one {path} was trained on, "
-            f"'{found}'",
+            f"gcpo: actuator.path: no network at '{act.path}'; using the one {path} was "
+            f"trained on, '{found}'",
             file=sys.stderr,
         )
     return cfg
