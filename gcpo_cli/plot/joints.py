@@ -54,6 +54,19 @@ def _finish(fig, axes, label: str, n_runs: int, title: str) -> None:
     fig.suptitle(title, y=1.06)
 
 
+def _corner(ax, index: int, text: str, colour) -> None:
+    """A run's figure in the panel's lower left corner, one line per run."""
+    ax.text(
+        0.02,
+        0.04 + 0.09 * index,
+        text,
+        transform=ax.transAxes,
+        color=colour,
+        fontsize=7,
+        va="bottom",
+    )
+
+
 def _axis(axes, k: int):
     return axes[k % 3, k // 3]
 
@@ -126,15 +139,7 @@ def kde(runs: list[Path], out: Path, fmt: str, scenario: str, seed: int = 0) -> 
                         colors=c,
                         linewidths=0.8,
                     )
-                    ax.text(
-                        0.02,
-                        0.04 + 0.09 * index,
-                        f"{outside:.2g} % outside",
-                        transform=ax.transAxes,
-                        color=c,
-                        fontsize=7,
-                        va="bottom",
-                    )
+                    _corner(ax, index, f"{outside:.2g} % outside", c)
                     entry["joints"][joint] = {
                         "scott_factor": float(est.factor),
                         "kernel_covariance": est.covariance.tolist(),
@@ -192,15 +197,7 @@ def scatter(runs: list[Path], out: Path, fmt: str, scenario: str, seed: int = 0)
                         alpha=0.3,
                         rasterized=True,
                     )
-                    ax.text(
-                        0.02,
-                        0.04 + 0.09 * index,
-                        f"{share:.3g} % > {limit:g}",
-                        transform=ax.transAxes,
-                        color=c,
-                        fontsize=7,
-                        va="bottom",
-                    )
+                    _corner(ax, index, f"{share:.3g} % > {limit:g}", c)
                     ax.axhline(limit, color="k", lw=0.6, ls="--")
                     ax.axhline(-limit, color="k", lw=0.6, ls="--")
                 axes[0, 0].scatter([], [], s=8, color=c, label=agent.label)
