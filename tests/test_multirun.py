@@ -48,10 +48,11 @@ def test_two_seed_sweep_on_a_launcher(tmp_path, launcher):
 def test_resume_own_continues_in_the_same_run_directory(tmp_path):
     """What a requeued SLURM job does: the same command in the same run directory."""
     full = tmp_path / "full"
-    res = gcpo(*TRAIN, "seed=4", f"hydra.run.dir={full}", cwd=tmp_path)
+    long = ("algo.schedule.outer_iterations=30", "train.eval.every=0")  # still going at the signal
+    res = gcpo(*TRAIN, *long, "seed=4", f"hydra.run.dir={full}", cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     job = tmp_path / "job"
-    args = [*TRAIN, "seed=4", "resume=own", f"hydra.run.dir={job}"]
+    args = [*TRAIN, *long, "seed=4", "resume=own", f"hydra.run.dir={job}"]
     proc = subprocess.Popen(
         [sys.executable, "-m", "gcpo_cli", *args],
         cwd=tmp_path,

@@ -119,9 +119,10 @@ def test_ctrl_c_saves_and_resume_finishes_the_plan_the_same_way_every_time(workd
     """Ctrl-C keeps the finished steps; a resume carries them over, starts fresh episodes at
     the cut (simulator states are not checkpointed; tests/test_rl.py checks that everything
     else continues exactly) and finishes the plan; two resumes of one cut agree exactly."""
-    # a longer plan than the smoke one, so that the run is still going when the signal lands
-    # even on a loaded machine (at 9 plan steps it once finished first)
-    args = ("debug=smoke", "seed=7", "algo.schedule.outer_iterations=10")
+    # a plan far longer than the smoke one, so that the run is still going when the signal
+    # lands: with persistent environments a smoke iteration takes ~75 ms, and at 10 outer
+    # iterations the run finished before a clean CI clone's signal did
+    args = ("debug=smoke", "seed=7", "algo.schedule.outer_iterations=30", "train.eval.every=0")
     res = gcpo("train", *args, cwd=workdir)
     assert res.returncode == 0, res.stderr
     (full,) = [

@@ -13,6 +13,10 @@ from faultlib import TRAIN, gcpo, popen
 from gcpo_cli.rl.checkpoint import load_checkpoint
 
 EVERY = 2  # train.checkpoint_every: policy iterations between last.pt writes
+# a plan long enough that each attempt is still running when its kill lands (a smoke iteration
+# takes ~75 ms with persistent environments: at 12 steps an attempt could finish first)
+OUTER = 40
+STEPS = 2 * OUTER  # two PPO iterations per outer iteration in the smoke schedule
 
 
 def _rows(run) -> int:
@@ -24,7 +28,13 @@ def _rows(run) -> int:
 
 def test_sigkill_at_random_moments_then_resume_loses_at_most_one_interval(tmp_path):
     run = tmp_path / "run"
-    args = (*TRAIN, f"train.checkpoint_every={EVERY}", "resume=own", f"hydra.run.dir={run}")
+    args = (
+        *(a for a in TRAIN if not a.startswith("algo.schedule.outer_iterations")),
+        f"algo.schedule.outer_iterations={OUTER}",
+        f"train.checkpoint_every={EVERY}",
+        "resume=own",
+        f"hydra.run.dir={run}",
+    )
     rng = np.random.default_rng(7)
     kills = 0
     for _ in range(3):
@@ -52,6 +62,6 @@ def test_sigkill_at_random_moments_then_resume_loses_at_most_one_interval(tmp_pa
     assert res.returncode == 0, res.stderr[-2000:]
     assert not list(run.glob("checkpoints/.*"))  # a kill's stray temporary files are cleared
     metrics = pd.read_csv(run / "metrics.csv")
-    assert list(metrics["plan_index"]) == list(range(12))  # no duplicated or torn rows
+    assert list(metrics["plan_index"]) == list(range(STEPS))  # no duplicated or torn rows
     assert metrics.notna()["reward_mean"].all()
-    assert load_checkpoint(run / "checkpoints" / "last.pt")["info"]["plan_index"] == 12
+    assert load_checkpoint(run / "checkpoints" / "last.pt")["info"]["plan_index"] == STEPS
