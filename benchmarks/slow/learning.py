@@ -146,7 +146,13 @@ def main() -> None:
         gcpo(out, "fit-actuator")
     reference = out / "data" / "reference" / "walk.parquet"
     if not reference.exists():
-        gcpo(out, "gen-reference", "gen_reference.name=walk", f"actuator.path={net}")
+        gcpo(
+            out,
+            "gen-reference",
+            "gen_reference.name=walk",
+            f"actuator.path={net}",
+            f"seed={args.seed}",
+        )
     meta = json.loads(reference.with_suffix(".json").read_text())
     n_envs = meta["config"]["gen_reference"]["num_envs"]
     teacher = int(round(sum(s["duration_s"] for s in meta["schedule"]) / meta["control_dt"]))
