@@ -6,7 +6,7 @@ import numpy as np
 
 from gcpo_cli.control.ik import foot_jacobians, leg_ik
 from gcpo_cli.robot.kinematics import Geometry, legs
-from tests.conftest import trot_batch
+from tests.conftest import make_batch, trot_batch
 
 
 def test_ik_round_trips_forward_kinematics(default_cfg, rng):
@@ -45,3 +45,51 @@ def test_trot_in_place_keeps_two_feet_down():
     assert obs[0, 0] > 0.4 and np.abs(obs[0, 1:3]).max() < 0.1
     assert np.hypot(*env.state.base_pos[0, :2]) < 0.1  # stays on the spot
     env.close()
+
+
+def _trot_with(cfg, **params):
+    from gcpo_cli.control.trot import TrotController, TrotParams
+
+    return TrotController(cfg.robot, 2, cfg.control_dt, 48.0, TrotParams(**params))
+
+
+def test_stance_forces_sum_to_the_lateral_force_and_the_yaw_moment(default_cfg):
+    trot = _trot_with(default_cfg, lateral_force_gain=300.0, yaw_force_gain=200.0)
+    trot.feet[..., :2] += np.array([[0.03, -0.02], [0.0, 0.01], [-0.05, 0.0], [0.02, 0.04]])
+    share = np.array([[0.5, 0.0, 0.0, 0.5], [0.3, 0.2, 0.2, 0.3]])
+    pushed = np.array([[0.2, -0.4], [-0.1, 0.3]])  # lateral m/s, yaw rad/s
+    force = trot._stance_forces(share, pushed)
+    assert np.all(force[0, [1, 2]] == 0) and np.any(force[0, [0, 3]])  # only stance feet push
+    xy = trot.feet[..., :2]
+    lateral_only = trot._stance_forces(share, pushed * [1, 0])
+    np.testing.assert_allclose(lateral_only[..., 1].sum(1), 300.0 * pushed[:, 0])
+    np.testing.assert_allclose(lateral_only[..., 0], 0.0)
+    yaw_only = trot._stance_forces(share, pushed * [0, 1])
+    moment = (xy[..., 0] * yaw_only[..., 1] - xy[..., 1] * yaw_only[..., 0]).sum(1)
+    np.testing.assert_allclose(moment, 200.0 * pushed[:, 1])
+
+
+def test_omnidirectional_trot_turns_in_place_and_walks_sideways_on_the_drive_model():
+    """The stance forces at work: on ``actuator=sea`` (k_p 48, lag) the kinematic trot alone
+    turned 0.0 of a 0.5 rad/s command and rolled over at 0.5 m/s sideways."""
+    from gcpo_cli.config import compose
+    from gcpo_cli.control.trot import TrotController, TrotParams
+    from gcpo_cli.env.factory import env_config
+
+    cfg = compose("gen_reference", ["actuator=sea", "controller=trot_omni"])
+    overrides = ("actuator=sea", "task.max_episode_steps=5000", "constraints.eta.enabled=false")
+    env = make_batch(2, overrides, autoreset=False)
+    command = np.array([[0.0, 0.0, 0.5], [0.0, 0.5, 0.0]])
+    obs, _ = env.reset(seed=0, options={"command": command})
+    dt = env.cfg.control_dt
+    trot = TrotController(env.cfg.robot, 2, dt, env_config(cfg).kp, TrotParams(**cfg.controller))
+    reached = []
+    for t in range(int(3.0 / dt)):
+        obs, _, terminated, _, _ = env.step(trot.act(obs))
+        assert not terminated.any(), t
+        if t * dt >= 1.0:
+            reached.append(obs[:, [5, 9]].copy())  # lateral velocity, yaw rate
+    mean = np.mean(reached, axis=0)
+    env.close()
+    assert 0.4 < mean[0, 1] < 0.6 and abs(mean[0, 0]) < 0.05  # turns, does not drift
+    assert 0.4 < mean[1, 0] < 0.6 and abs(mean[1, 1]) < 0.1  # walks sideways, does not turn

@@ -18,6 +18,15 @@ yaw_gain: 0.0              # stance turning per rad/s of yaw-rate error; 1.0 tur
 acceleration: 1.25         # m/s^2, ramp towards the commanded velocity
 stand_below: 0.05         # zero command, ramped command below this: stop stepping, all feet
                            # down (0: step in place; a clone could not tell the two apart)
+# Stance forces (trot_omni.yaml sets them; 0 here keeps the forward trot the shipped policy was
+# cloned from): ground forces for the lateral and yaw-rate errors, fed forward as -J^T F / k_p.
+lateral_force_gain: 0.0    # N per m/s of lateral velocity error, pushed by the stance feet
+yaw_force_gain: 0.0        # N m per rad/s of yaw-rate error, the same
+force_integral: 0.0        # 1/s, integral action on both
+force_integral_limit: 0.5  # m/s and rad/s, the most the integral adds to the errors
+force_gain_speed: 0.0      # m/s: the force gains fade with the forward command, reaching ...
+force_gain_floor: 1.0      # ... this share of their value at that speed (0 speed: no fading)
+lateral_stance_feedback: 1.0  # share of the stance-speed feedback applied sideways
 centring_gain: 0.5         # touchdown shifted sideways against the feet's mean lateral drift (1.0: falls at 0.8 m/s)
 # Gain scheduling on the ramped forward command: the gains above up to slow_speed, these from
 # fast_speed on, blended between (the gains above bounce the robot off the ground at 0.8 m/s).

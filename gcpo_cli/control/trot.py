@@ -13,15 +13,20 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
 - feet are placed for a level body and rotated against the measured roll and pitch (attitude
   feedback), mapped to joints by analytic IK, and stance legs get a share of the joint offset
   J^T F / k_p that would let the PD actuator carry the robot's weight without sagging;
-- the touchdown points are shifted sideways against the measured mean lateral offset of the
-  four feet from nominal (``centring_gain``), which keeps the pattern under the body sideways;
-- the feedback gains are scheduled on the ramped forward command (``fast``): one set tracks
-  0.5 m/s tightly, another keeps 0.8 m/s on the ground.
+- stance feet may push model-based ground forces on top of tracking (``-J^T F / k_p`` in the
+  joint targets): a lateral force and a yaw moment from the (integrated) lateral and yaw-rate
+  errors, shared over the stance feet by load, fading with the forward command. Through drives
+  at k_p 48 the stance legs are a lateral spring under which the body resonates near 0.7 Hz, so
+  at the gait frequency foot targets moved sideways do not move the body: the kinematic design
+  alone turned 0.0 of a 0.5 rad/s command and rolled over at 0.5 m/s lateral on
+  ``actuator=sea``. ``controller=trot_omni`` sets them (with a slower gait); ``controller=trot``
+  leaves them off;
+- the feedback gains are scheduled on the ramped forward command (``fast``).
 
-Measured by ``gcpo gen-reference`` with defaults (BENCHMARKS.md): 0.5 m/s forward tracked to
-0.098 m/s RMS with at least two feet on the ground at every step; every command of the default
-schedule (forward 0-0.8 m/s, +-0.3 m/s lateral, +-0.5 rad/s yaw) held 10 s without a fall. It
-reaches only about half of a lateral command and barely turns (0.03 of 0.5 rad/s).
+Measured by ``gcpo gen-reference experiment=reference_check controller=trot_omni`` (BENCHMARKS.md
+"Reference controller", 4 environments, 10 s per command): on ``actuator=sea`` and
+``actuator=net`` every command from 0.25 to 0.8 m/s forward, +-0.5 m/s lateral and +-1 rad/s
+yaw held without a fall to settled RMS <= 0.09 m/s / 0.06 rad/s; 1 m/s forward is not tracked.
 """
 
 from __future__ import annotations
@@ -74,6 +79,27 @@ class TrotParams:
     # still (where it ends up) from stepping (what the data shows): measured, such clones stood
     # when a command came after a stop.
     stand_below: float = 0.0
+    # Stance forces: the ground forces a lateral-velocity and a yaw-rate error call for, shared
+    # over the stance feet and fed forward as -J^T F / k_p like the weight. Through PD drives at
+    # k_p 48 the stance legs are a lateral spring that, under the body's mass, resonates near
+    # 0.7 Hz: at a 2-3 Hz gait, foot targets moved sideways do not move the body (measured:
+    # the stance feet moved against their targets and a 0.5 rad/s yaw command turned it 0.0).
+    lateral_force_gain: float = 0.0  # N per m/s of lateral velocity error
+    yaw_force_gain: float = 0.0  # N m per rad/s of yaw-rate error
+    # integral action on both: the forces act on e + force_integral * int(e), the integral
+    # bounded to +-force_integral_limit (m/s, rad/s), so a steady command is reached in full
+    force_integral: float = 0.0  # 1/s
+    force_integral_limit: float = 0.5
+    # the force gains fade with the ramped forward command, to force_gain_floor of their value
+    # at force_gain_speed and beyond: gains that hold a turn in place to 0.03 rad/s RMS
+    # (200 N m s/rad) threw a 0.8 m/s trot off its feet, whose own yaw sway is ~0.5 rad/s RMS
+    force_gain_speed: float = 0.0  # m/s; 0: no fading
+    force_gain_floor: float = 1.0
+    # the share of the stance-speed feedback (stance_gain, velocity_integral) applied sideways;
+    # through the soft lateral spring the body's response to stance-foot motion at the gait
+    # frequency is inverted, so this feedback runs away (measured: 0.3 m/s lateral rolled the
+    # robot over at 2 m/s); the lateral force takes its place
+    lateral_stance_feedback: float = 1.0
     name: str = "trot"  # the config group's option name (evaluate tells agents apart by it)
 
     def __post_init__(self) -> None:
@@ -147,6 +173,7 @@ class TrotController:
         self.stance = np.ones((num_envs, 4), dtype=bool)
         self.v_ref = np.zeros((num_envs, 3))  # ramped command: forward, lateral, yaw rate
         self.v_int = np.zeros((num_envs, 2))  # integral of the planar velocity error
+        self.f_int = np.zeros((num_envs, 2))  # integral of the lateral and yaw-rate error
         self.still = np.ones(num_envs, dtype=bool)  # the clock is stopped (standing)
         self.reset(np.arange(num_envs))
 
@@ -158,6 +185,7 @@ class TrotController:
         self.stance[env_ids] = True
         self.v_ref[env_ids] = 0.0
         self.v_int[env_ids] = 0.0
+        self.f_int[env_ids] = 0.0
         self.still[env_ids] = True
 
     def leg_phase(self) -> np.ndarray:
@@ -179,8 +207,12 @@ class TrotController:
         self.v_int = np.clip(self.v_int + error[:, :2] * dt, -bound, bound)
         yaw_rate = self.v_ref[:, 2] + p.yaw_gain * error[:, 2]
         stepping = self._stepping(cmd)
+        bound = p.force_integral_limit / max(p.force_integral, 1e-9)
+        self.f_int = np.clip(self.f_int + error[:, 1:] * dt, -bound, bound)
         if p.stand_below > 0:  # told to stand: no integral action (wound up, it walked on)
-            self.v_int[np.abs(cmd).max(axis=1) == 0] = 0.0
+            told_to_stand = np.abs(cmd).max(axis=1) == 0
+            self.v_int[told_to_stand] = 0.0
+            self.f_int[told_to_stand] = 0.0
 
         if p.stand_below > 0:  # a start from standing lifts a pair at once (see _start_phase)
             starting = stepping & self.still
@@ -194,7 +226,9 @@ class TrotController:
         self.stance = stance
 
         # stance feet: carried backwards at the commanded speed, plus velocity feedback
-        drift = v_cmd + g["stance_gain"] * error[:, :2] + g["velocity_integral"] * self.v_int
+        feedback = g["stance_gain"] * error[:, :2] + g["velocity_integral"] * self.v_int
+        feedback[:, 1] *= p.lateral_stance_feedback
+        drift = v_cmd + feedback
         drift[~stepping] = 0.0  # standing still: the feet stay where they are
         moved = self.feet[..., :2] - drift[:, None, :] * dt
         moved = _yaw_step(moved, -yaw_rate * dt)
@@ -230,9 +264,12 @@ class TrotController:
         tilt[:, :2] = -(p.attitude_gain * rpy[:, :2] + g["attitude_damping"] * omega[:, :2])
         feet_base = np.einsum("nji,nkj->nki", _rp_matrix(tilt), self.feet)
         q = leg_ik(self.robot, feet_base)
-        if p.gravity_compensation > 0:
-            share = p.gravity_compensation * self._load_share(psi)
-            q = q + self._weight_offset(q, share, to_level)
+        share = self._load_share(psi)
+        pushed = error[:, 1:] + p.force_integral * self.f_int  # lateral, yaw rate
+        force = self._stance_forces(share, pushed)
+        force[..., 2] += p.gravity_compensation * self.weight * share
+        if np.any(force):
+            q = q + self._force_offset(q, force, to_level)
         return q
 
     def _stepping(self, cmd: np.ndarray) -> np.ndarray:
@@ -262,10 +299,30 @@ class TrotController:
         load = np.clip(np.minimum(psi, self.p.duty - psi) / ramp, 0.0, 1.0)
         return load / np.maximum(load.sum(axis=1, keepdims=True), 1e-6)
 
-    def _weight_offset(self, q: np.ndarray, share: np.ndarray, to_level: np.ndarray) -> np.ndarray:
-        """Joint offset -J^T F_ext / k_p: undoes the PD sag under each stance leg's load share."""
-        up_base = to_level[:, 2, :]  # world z in the base frame (third row of the level matrix)
-        force = (self.weight * share)[..., None] * up_base[:, None, :]
+    def _stance_forces(self, share: np.ndarray, pushed: np.ndarray) -> np.ndarray:
+        """(N, 4, 3) horizontal ground forces on the stance feet, heading-fixed frame, for the
+        (N, 2) lateral and yaw-rate errors ``pushed``: a lateral force k_y e_y shared by load,
+        and a yaw moment k_w e_w as forces along each foot's tangent,
+        f_i = w_i M t_i / sum_j w_j |r_j|^2 (t_i = (-y_i, x_i)), which sum to M."""
+        p = self.p
+        if p.force_gain_speed > 0:
+            fade = np.clip(1.0 - np.abs(self.v_ref[:, 0]) / p.force_gain_speed, 0.0, 1.0)
+            pushed = pushed * (p.force_gain_floor + (1.0 - p.force_gain_floor) * fade)[:, None]
+        force = np.zeros((len(share), 4, 3))
+        force[..., 1] = (p.lateral_force_gain * pushed[:, 0])[:, None] * share
+        if p.yaw_force_gain:
+            xy = self.feet[..., :2]
+            arm = np.maximum((share * (xy**2).sum(-1)).sum(1, keepdims=True), 1e-6)
+            per = (p.yaw_force_gain * pushed[:, 1])[:, None] * share / arm
+            force[..., 0] -= per * xy[..., 1]
+            force[..., 1] += per * xy[..., 0]
+        return force
+
+    def _force_offset(self, q: np.ndarray, force: np.ndarray, to_level: np.ndarray) -> np.ndarray:
+        """Joint offset -J^T F / k_p that makes the PD drives push the ground forces ``force``
+        (N, 4, 3, heading-fixed frame, the ground's force on each foot) on top of tracking:
+        with the weight's share it undoes the stance legs' sag."""
+        force = np.einsum("nji,nkj->nki", to_level, force)  # into the base frame
         jac = foot_jacobians(self.geometry, q)
         tau = -np.einsum("nlcj,nlc->nlj", jac, force)
         return tau.reshape(len(q), 12) / self.kp

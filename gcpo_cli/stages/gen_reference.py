@@ -240,7 +240,7 @@ def run(cfg: DictConfig) -> None:
         env_steps_per_s=sum(s.steps for s in segments) * n / wall,
     )
     write_json(out / "summary.json", summary)
-    Console().print(_table(stats, n))
+    Console().print(_table(stats, n, float(g.settle_s)))
     Console().print(f"wrote {path} ({len(table)} state-action pairs) and {out / 'summary.json'}")
 
 
@@ -363,28 +363,25 @@ def _segment_stats(
     return out
 
 
-def _table(stats: list[dict], n: int) -> Table:
-    table = Table(title=f"trot controller, {n} environments per segment")
-    for col in (
-        "command",
-        "falls",
-        "RMS fwd",
-        "RMS lat",
-        "RMS yaw",
-        "RMS fwd settled",
-        "min feet",
-        "sum|tau| Nm",
-    ):
+def _table(stats: list[dict], n: int, settle_s: float) -> Table:
+    """The per-segment figures a reader checks a controller by, narrow enough for 80 columns."""
+    table = Table(
+        title=f"trot controller, {n} environments per segment",
+        caption=f"RMS after the first {settle_s:g} s of each segment; feet: steps with >= 2 "
+        "feet down; κ q̈: steps over the κ joint-acceleration limit",
+    )
+    for col in ("command", "falls", "RMS fwd", "RMS lat", "RMS yaw", "feet %", "κ q̈ %", "Σ|τ|"):
         table.add_column(col, justify="right")
     for s in stats:
+        below = s["steps_below_two_contacts"]
         table.add_row(
-            ", ".join(f"{c:.2f}" for c in s["command"]),
+            " ".join(f"{c:g}" for c in s["command"]),
             str(s["falls"]),
-            f"{s['rms_forward']:.3f}",
-            f"{s['rms_lateral']:.3f}",
-            f"{s['rms_yaw_rate']:.3f}",
             f"{s['rms_forward_settled']:.3f}",
-            str(s["min_contacts"]),
-            f"{s['summed_abs_torque_mean_nm']:.1f}",
+            f"{s['rms_lateral_settled']:.3f}",
+            f"{s['rms_yaw_rate_settled']:.3f}",
+            "-" if below is None else f"{100 * (1 - below):.1f}",
+            f"{100 * s['kappa_violation_rate']['joint_acceleration']:.1f}",
+            f"{s['summed_abs_torque_mean_nm']:.0f}",
         )
     return table

@@ -1,0 +1,25 @@
+# The omnidirectional trot: trot.yaml's controller with a slower gait and stance forces for the
+# lateral and yaw commands (gcpo_cli/control/trot.py). Measured with
+#   gcpo gen-reference experiment=reference_check actuator=sea controller=trot_omni
+# (BENCHMARKS.md "Reference controller"): turns and walks sideways where trot.yaml barely moves,
+# with 3-6x fewer kappa joint-acceleration violations; but at forward speed its touchdowns pass
+# the eta limit (5,000 rad/s^2), so with eta on it terminates where trot.yaml does not. Not yet
+# the default of gen-reference or of experiment=walk (issue "The reference controller").
+defaults:
+  - trot
+  - _self_
+
+name: trot                 # evaluate's agent: still the trot controller
+period: 0.5                # s; 0.3 with duty 0.7 left a 0.09 s swing the drives (k_p 48, lag)
+                           # could not follow: swing feet dragged, and the swing accelerations
+                           # broke the kappa limit on 20-41 % of steps
+duty: 0.55
+clearance: 0.08            # m; 0.05 dragged the feet at 0.5 m/s lateral (falls)
+lateral_force_gain: 150.0
+yaw_force_gain: 200.0
+force_integral: 2.0
+force_gain_speed: 0.3
+force_gain_floor: 0.15
+lateral_stance_feedback: 0.0  # the kinematic lateral feedback ran away (rolled over at 2 m/s)
+centring_gain: 0.0         # the lateral force holds the pattern under the body (0.5 with a
+                           # lateral force of 300 tracked +-0.3 m/s to 0.05 m/s, 0 with 150 to 0.04)
