@@ -37,3 +37,12 @@ def trot_batch(forward: float) -> tuple[BatchedANYmalEnv, object, np.ndarray]:
     env = make_batch(1, command, autoreset=False)
     obs, _ = env.reset(seed=0)
     return env, TrotController(env.cfg.robot, 1, env.cfg.control_dt, env.cfg.kp), obs
+
+
+def default_sigint() -> None:
+    """``preexec_fn`` of a child that must see Ctrl-C: a shell's background job (``nohup … &``)
+    starts with SIGINT ignored, its children inherit that, and Python then never raises
+    KeyboardInterrupt (the interrupt tests ran to completion in such a job)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

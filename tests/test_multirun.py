@@ -13,6 +13,8 @@ import pandas as pd
 import pytest
 from test_cli import gcpo
 
+from tests.conftest import default_sigint
+
 TRAIN = ("train", "debug=smoke", "algo=ppo", "actuator=pd", "train.checkpoint_every=1")
 
 
@@ -59,6 +61,7 @@ def test_resume_own_continues_in_the_same_run_directory(tmp_path):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=default_sigint,
     )
     for line in proc.stdout:
         if line.startswith("[3/"):

@@ -11,6 +11,8 @@ import pandas as pd
 import pytest
 from test_cli import gcpo, run_dirs
 
+from tests.conftest import default_sigint
+
 
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory):
@@ -137,6 +139,7 @@ def test_ctrl_c_saves_and_resume_finishes_the_plan_the_same_way_every_time(workd
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=default_sigint,
     )
     for line in proc.stdout:
         if line.startswith("[5/"):  # a guided update and aCPPO iterations are done
