@@ -9,8 +9,9 @@ each run's metrics.csv (``eval_*``, every 5 policy iterations: the nominal robot
 falls counted), never from training rollouts: steps to a settled forward RMS <= 0.15 m/s at every
 evaluated command with no fall, the final figures and the wall time. Then the best checkpoint of
 each learner and the trot controller go through ``gcpo evaluate scenario=tracking`` (8 episodes).
-Writes ``<out>/learning.png``, ``<out>/results.json`` and ``<out>/results.md``; prints one JSON
-line.
+``--teacher`` names the controller option (``conf/controller``) that records the reference data
+and is the baseline (default ``trot``). Writes ``<out>/learning.png``, ``<out>/results.json`` and
+``<out>/results.md``; prints one JSON line.
 """
 
 from __future__ import annotations
@@ -91,8 +92,10 @@ def summary(m: pd.DataFrame, offset: int, wall: float) -> dict:
     }
 
 
-def tracking(cwd: Path, where: Path, net: Path, checkpoint: Path | None, reuse: bool) -> dict:
-    agent = ["controller=trot"] if checkpoint is None else [f"checkpoint={checkpoint}"]
+def tracking(
+    cwd: Path, where: Path, net: Path, checkpoint: Path | None, reuse: bool, teacher: str
+) -> dict:
+    agent = [f"controller={teacher}"] if checkpoint is None else [f"checkpoint={checkpoint}"]
     name = "trot" if checkpoint is None else "policy"
     summary = where / name / "tracking" / "summary.csv"
     if not (reuse and summary.is_file()):
@@ -138,6 +141,9 @@ def main() -> None:
     parser.add_argument(
         "--reuse", action="store_true", help="keep runs and evaluations already in --out"
     )
+    parser.add_argument(
+        "--teacher", default="trot", help="the controller option of the reference data and baseline"
+    )
     args = parser.parse_args()
     out = args.out.resolve()
     out.mkdir(parents=True, exist_ok=True)
@@ -152,6 +158,7 @@ def main() -> None:
             "gen_reference.name=walk",
             f"actuator.path={net}",
             f"seed={args.seed}",
+            f"controller={args.teacher}",
         )
     meta = json.loads(reference.with_suffix(".json").read_text())
     n_envs = meta["config"]["gen_reference"]["num_envs"]
@@ -204,14 +211,17 @@ def main() -> None:
         if algo == "gcpo":
             results[algo]["teacher_steps"] = teacher
         best = run / "checkpoints" / "best.pt"
-        results[algo]["tracking"] = tracking(out, out / "evaluate" / algo, net, best, args.reuse)
-    trot = tracking(out, out / "evaluate" / "trot", net, None, args.reuse)
+        results[algo]["tracking"] = tracking(
+            out, out / "evaluate" / algo, net, best, args.reuse, args.teacher
+        )
+    trot = tracking(out, out / "evaluate" / "trot", net, None, args.reuse, args.teacher)
     results["trot"] = {"tracking": trot}
     _plot(curves, teacher, out / "learning.png")
     line = {
         "benchmark": "learning",
         "budget": args.budget,
         "overrides": args.override,
+        "teacher": args.teacher,
         "results": results,
         "seed": args.seed,
         "machine": MACHINE,
