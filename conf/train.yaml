@@ -26,6 +26,7 @@ train:
     every: 10                       # policy iterations; 0: off
     commands: [[0.25, 0.0, 0.0], [0.5, 0.0, 0.0], [0.8, 0.0, 0.0]]
     seconds: 5.0                    # per episode; the nominal robot, no noise, eta off
-    settle_s: 2.0                   # the RMS counts from here
+    settle_s: 2.0                   # the RMS counts from here, after the command
+    stand_s: 0.0                    # zero command this long first (a start from standing)
     envs_per_command: 2
     seed: 12345                     # the same start states at every evaluation

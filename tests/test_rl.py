@@ -415,6 +415,37 @@ def test_periodic_evaluation_of_a_standing_policy_scores_the_commands(tmp_path):
     assert out["eval_rms_forward_max"] == out["eval_rms_forward_0.5_0_0"]  # ... not here
 
 
+def test_periodic_evaluation_can_start_each_command_from_standing_still():
+    """With stand_s the policy first sees a zero command, then the command; the RMS counts from
+    settle_s after the command (a standing policy still scores the command itself)."""
+    from gcpo_cli.config import compose
+    from gcpo_cli.env.layout import obs_slices
+    from gcpo_cli.rl.evaluation import EvalParams, PeriodicEvaluation
+    from gcpo_cli.stage import resolved
+
+    plain = resolved(compose("train", ["actuator=pd", "task=walk"]))
+    p = EvalParams(every=1, commands=((0.5, 0, 0),), seconds=0.5, settle_s=0.25, stand_s=0.25)
+    evaluation = PeriodicEvaluation(plain, p)
+    pi = policy()
+    with torch.no_grad():
+        pi.actor[-1].weight.zero_()
+    pi.action_offset.copy_(torch.as_tensor(evaluation.env.cfg.robot.nominal_q))
+    seen = []
+
+    class Recording:
+        def mean(self, obs):
+            seen.append(obs[0, obs_slices()["command"]].clone())
+            return pi.mean(obs)
+
+    out = evaluation(Recording())
+    evaluation.close()
+    stand = int(round(0.25 / evaluation.dt))
+    assert len(seen) == evaluation.steps == stand + int(round(0.5 / evaluation.dt))
+    assert all(float(c.abs().max()) == 0 for c in seen[:stand])
+    assert all(c.tolist() == pytest.approx([0.5, 0, 0]) for c in seen[stand:])
+    assert out["eval_rms_forward_0.5_0_0"] == pytest.approx(0.5, abs=0.02)
+
+
 def test_init_from_starts_from_a_checkpoints_policy_and_refuses_another_shape(tmp_path):
     from gcpo_cli.config import compose
     from gcpo_cli.errors import GcpoError

@@ -4,11 +4,14 @@ Learning is judged by what the policy does, not by its training rollouts (stocha
 randomised robots, noise): every ``train.eval.every`` policy iterations the policy's mean action
 drives the nominal robot (no randomisation, no noise, η terminations off: only a fall ends an
 episode) from the same seeded start for ``seconds`` at each command of ``commands``
-(``envs_per_command`` environments each, in this process), and the figures go into that
+(``envs_per_command`` environments each, in this process) — after ``stand_s`` seconds of a zero
+command where that is set, so that the policy must also start from standing still, as in
+``gcpo evaluate scenario=tracking`` — and the figures go into that
 iteration's row of ``metrics.csv`` as ``eval_*`` columns: per command the settled forward RMS
-(after ``settle_s``; a fallen environment's steps from its fall on are left out) and the falls;
-over all of them the share of steps on two or more feet and the κ violation rates, by the one
-definition of :mod:`gcpo_cli.env.violations`. "Steps to threshold" is read from these columns.
+(``settle_s`` after the command; a fallen environment's steps from its fall on are left out)
+and the falls; over all of them the share of steps on two or more feet and the κ violation
+rates, by the one definition of :mod:`gcpo_cli.env.violations`. "Steps to threshold" is read
+from these columns.
 """
 
 from __future__ import annotations
@@ -19,10 +22,12 @@ import numpy as np
 import torch
 
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES
+from gcpo_cli.env.layout import obs_slices
 from gcpo_cli.env.violations import kappa_rates
 from gcpo_cli.errors import require
 
 _FALL = ETA_NAMES.index("fall")
+_CMD = obs_slices()["command"]
 
 
 @dataclass(frozen=True)
@@ -31,12 +36,17 @@ class EvalParams:
     commands: tuple[tuple[float, float, float], ...] = ((0.25, 0, 0), (0.5, 0, 0), (0.8, 0, 0))
     seconds: float = 5.0
     settle_s: float = 2.0
+    # zero command for this long before the command (0: the command from the start); a policy
+    # taught by trot_omni walked at every periodic evaluation from a fresh start, and stood
+    # still in the tracking scenario, whose commands follow 3 s of standing
+    stand_s: float = 0.0
     envs_per_command: int = 2
     seed: int = 12345  # the start states; the same at every evaluation of every run
 
     def __post_init__(self) -> None:
         require(self.every >= 0, "train.eval.every", self.every, "an integer >= 0 (0: off)")
         require(self.seconds > self.settle_s >= 0, "train.eval.seconds", self.seconds, "> settle_s")
+        require(self.stand_s >= 0, "train.eval.stand_s", self.stand_s, "a duration >= 0 s")
         require(
             self.envs_per_command >= 1,
             "train.eval.envs_per_command",
@@ -75,19 +85,24 @@ class PeriodicEvaluation:
         self.p = p
         cfg = eval_config(plain)
         self.dt = float(cfg["sim"]["control_dt"])
-        self.steps = int(round(p.seconds / self.dt))
+        self.stand = int(round(p.stand_s / self.dt))
+        self.steps = self.stand + int(round(p.seconds / self.dt))
         cfg["task"] = {**cfg["task"], "max_episode_steps": self.steps + 1, "resample_s": None}
         self.commands = np.repeat(np.asarray(p.commands, dtype=float), p.envs_per_command, 0)
         self.env = BatchedANYmalEnv(env_config(cfg), len(self.commands), autoreset=False)
 
     def __call__(self, policy) -> dict[str, float]:
         p, n = self.p, len(self.commands)
-        obs, _ = self.env.reset(seed=p.seed, options={"command": self.commands})
+        first = self.commands if self.stand == 0 else np.zeros_like(self.commands)
+        obs, _ = self.env.reset(seed=p.seed, options={"command": first})
         alive = np.ones(n, dtype=bool)
         fell = np.zeros(n, dtype=bool)
-        settle = int(round(p.settle_s / self.dt))
+        settle = self.stand + int(round(p.settle_s / self.dt))
         err, counted, costs, two_feet = [], [], [], []
         for t in range(self.steps):
+            if t == self.stand > 0:
+                self.env.set_command(self.commands)
+                obs[:, _CMD] = self.commands
             with torch.no_grad():
                 action = policy.mean(torch.as_tensor(obs)).numpy()
             obs, _, terminated, _, info = self.env.step(action)
