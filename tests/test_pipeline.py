@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 from test_cli import gcpo, run_dirs
 
+from gcpo_cli.rl.checkpoint import load_checkpoint
 from tests.conftest import default_sigint
 
 
@@ -75,6 +76,12 @@ def test_train_smoke_runs_all_phases_and_exports(workdir):
     )
     assert (run / "checkpoints" / "last.pt").exists() and (run / "checkpoints" / "best.pt").exists()
     assert (run / "policy.onnx").exists() and (run / "policy.torchscript.pt").exists()
+    # best.pt is the step of the best periodic evaluation (its training reward is no score)
+    evals = m[m["eval_rms_forward_max"].notna()]
+    score = -evals["eval_rms_forward_max"] - 1e3 * evals["eval_falls"]
+    best = evals.loc[score.idxmax()]  # the first of equal scores, as the runner keeps it
+    saved = load_checkpoint(run / "checkpoints" / "best.pt")["info"]
+    assert saved["plan_index"] == int(best["plan_index"]) + 1, (saved, best)
     res = gcpo(
         "export",
         str(run / "checkpoints" / "best.pt"),

@@ -45,10 +45,16 @@ def check_finite(trainer: Trainer, row: dict) -> None:
             raise NonFinite(f"parameter {name} holds NaN/Inf")
 
 
-def score(row: dict) -> float | None:
-    """What ``best.pt`` maximises: minus the evaluation's worst settled forward RMS where the
-    row has one (a fall counts as infinitely bad), else the mean training reward per step."""
-    if "eval_rms_forward_max" in row:
+def score(row: dict, evaluated: bool) -> float | None:
+    """What ``best.pt`` maximises: in a run with periodic evaluations, minus the evaluation's
+    worst settled forward RMS (a fall counts as infinitely bad), on the rows that have one;
+    without evaluations, the mean training reward per step. Never both in one run: rewards
+    (+0.6 per step) outscored every evaluation (-0.06) and best.pt was the policy of the
+    highest-reward row, not of the best evaluation (measured: plan step 108 of the learning
+    benchmark, where its best evaluation was step 24)."""
+    if evaluated:
+        if "eval_rms_forward_max" not in row:
+            return None
         return -row["eval_rms_forward_max"] - 1e3 * row["eval_falls"]
     if row["kind"] != "guided":
         return row["reward_mean"]
@@ -72,7 +78,8 @@ class Runner:
         self.evaluation = evaluation
         self.rows = list(rows or [])
         self.wall_offset = wall_offset
-        scores = [s for s in (score(r) for r in self.rows) if s is not None]
+        self._evaluated = evaluation is not None and evaluation.p.every > 0
+        scores = [s for s in (score(r, self._evaluated) for r in self.rows) if s is not None]
         self.best = max(scores) if scores else -np.inf
         self.good_state = copy.deepcopy(trainer.state_dict())  # a snapshot, not live tensors
         self._started = time.perf_counter()
@@ -123,7 +130,7 @@ class Runner:
     def _checkpoints(self, row: dict) -> None:
         if self.save is None:
             return
-        s = score(row)
+        s = score(row, self._evaluated)
         if s is not None and s > self.best:
             self.best = s
             self.save("best.pt", self.good_state)
