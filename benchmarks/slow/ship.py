@@ -16,6 +16,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
+import pandas as pd
+
 from gcpo_cli.rl.checkpoint import load_checkpoint, save_checkpoint
 
 NET = "pretrained/anydrive.pt"
@@ -52,6 +54,10 @@ def main() -> None:
     (out / "anydrive.json").write_text(json.dumps(net_info, indent=1) + "\n")
 
     payload = load_checkpoint(args.bench / "runs" / "gcpo" / "checkpoints" / "best.pt")
+    metrics = pd.read_csv(args.bench / "runs" / "gcpo" / "metrics.csv")
+    row = metrics[metrics["plan_index"] == payload["info"]["plan_index"] - 1]
+    picked = row["eval_rms_forward_max"].iloc[0] if len(row) else float("nan")
+    picked_eval = None if pd.isna(picked) else float(picked)  # best.pt's own step, if evaluated
     config = payload["config"]
     config["actuator"]["path"] = NET
     config["train"]["reference"] = "data/reference/walk.parquet (not shipped)"
@@ -60,17 +66,17 @@ def main() -> None:
     save_checkpoint(out / "gcpo_policy.pt", state, payload["arch"], config, info)
     policy_info = {
         "file": "pretrained/gcpo_policy.pt",
-        "what": "the best GCPO policy of the learning benchmark (its best periodic evaluation)",
+        "what": "the learning benchmark's GCPO checkpoints/best.pt (its best periodic evaluation)",
         "command": f"python benchmarks/slow/learning.py --out {args.bench} --net {args.net}",
         "commit": commit(),
         "seed": results["seed"],
         "budget": results["budget"],
         "env_steps": gcpo["env_steps"],
         "teacher_steps": gcpo["teacher_steps"],
-        "picked_at_env_steps": gcpo["best_eval_at_steps"],
+        "picked_at_env_steps": payload["info"]["env_steps"] + gcpo["teacher_steps"],
         "network": NET,
         "evaluation": {
-            "periodic (train.eval) at the pick": {"worst_settled_rms": gcpo["best_eval_rms_max"]},
+            "periodic (train.eval) at the pick": {"worst_settled_rms": picked_eval},
             "gcpo evaluate scenario=tracking, 8 episodes": gcpo["tracking"],
         },
         "machine": results["machine"],
