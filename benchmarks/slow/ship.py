@@ -67,7 +67,14 @@ def main() -> None:
     policy_info = {
         "file": "pretrained/gcpo_policy.pt",
         "what": "the learning benchmark's GCPO checkpoints/best.pt (its best periodic evaluation)",
-        "command": f"python benchmarks/slow/learning.py --out {args.bench} --net {args.net}",
+        "command": " ".join(
+            [
+                f"python benchmarks/slow/learning.py --out {args.bench} --net {args.net}",
+                f"--algos {','.join(a for a in results['results'] if a != 'trot')}",
+                f"--teacher {results.get('teacher', 'trot')}",
+                *(f"--override {o}" for o in results["overrides"]),
+            ]
+        ),
         "commit": commit(),
         "seed": results["seed"],
         "budget": results["budget"],
