@@ -36,9 +36,9 @@ class EvalParams:
     commands: tuple[tuple[float, float, float], ...] = ((0.25, 0, 0), (0.5, 0, 0), (0.8, 0, 0))
     seconds: float = 5.0
     settle_s: float = 2.0
-    # zero command for this long before the command (0: the command from the start); a policy
-    # taught by trot_omni walked at every periodic evaluation from a fresh start, and stood
-    # still in the tracking scenario, whose commands follow 3 s of standing
+    # zero command for this long before the command (0: the command from the start): the
+    # tracking scenario's commands follow 3 s of standing, and getting going from a standstill
+    # is a behaviour of its own (clones of data without such starts stood on, measured)
     stand_s: float = 0.0
     envs_per_command: int = 2
     seed: int = 12345  # the start states; the same at every evaluation of every run
