@@ -71,6 +71,7 @@ def test_acppo_loss_matches_a_hand_computation():
         mean_costs=torch.rand(5, generator=g),
         kept=1.0,
         discarded=0,
+        advantage_std=4.0,  # the reward advantages were divided by 4: so is the cost term
     )
     p = PPOParams(clip=0.2, value_coef=0.5, entropy_coef=0.01)
     zeta = torch.tensor([1.0, 0.5, 0.0, 2.0, 1.0])
@@ -84,12 +85,13 @@ def test_acppo_loss_matches_a_hand_computation():
         l_clip = torch.min(r * batch.advantages, rc * batch.advantages).mean()
         a_c = batch.cost_advantages
         j_c = batch.mean_costs + torch.max(r[:, None] * a_c, rc[:, None] * a_c).mean(0)
-        l_cclip = l_clip - (zeta * j_c).sum()
+        l_cclip = l_clip - (zeta * j_c).sum() / 4.0
         l_vf = ((pi.values(obs) - batch.returns) ** 2).mean()
         entropy = (0.5 + 0.5 * math.log(2 * math.pi) + log_std).sum()
         expected = -(l_cclip - 0.5 * l_vf + 0.01 * entropy)
     assert float(terms["loss"].detach()) == pytest.approx(float(expected), rel=1e-5)
-    assert float(terms["penalty"].detach()) == pytest.approx(float((zeta * j_c).sum()), rel=1e-5)
+    penalty = float((zeta * j_c).sum()) / 4
+    assert float(terms["penalty"].detach()) == pytest.approx(penalty, rel=1e-5)
 
 
 def test_backtracking_rejects_a_step_that_breaks_the_constraint():
@@ -324,6 +326,29 @@ def test_resume_restores_everything_but_the_episodes(tmp_path):
     for pb, pc in zip(b.policy.parameters(), c.policy.parameters(), strict=True):
         torch.testing.assert_close(pb, pc, rtol=0, atol=0)
     assert b.env_steps == c.env_steps and b.reward_scale == c.reward_scale
+
+
+def test_the_cost_penalty_is_in_reward_units():
+    # zeta_i is the reward per step a violating step costs: with ten times the reward, the
+    # normalised reward surrogate is unchanged and the cost term weighs a tenth as much.
+    gen = np.random.default_rng(5)
+    r = Rollout(8, 2, OBS_DIM, 12, 5)
+    r.obs[:] = gen.normal(0, 1, r.obs.shape)
+    r.next_obs[:] = gen.normal(0, 1, r.next_obs.shape)
+    r.actions[:] = gen.normal(0, 0.1, r.actions.shape)
+    r.rewards[:] = gen.normal(0, 1, r.rewards.shape)
+    r.costs[:] = gen.random(r.costs.shape) < 0.3
+    pi, zeta = policy(), torch.ones(5)
+    with torch.no_grad():  # V = 0: the advantages are the discounted sums, linear in the reward
+        for prm in pi.critic.parameters():
+            prm.zero_()
+    terms = []
+    for scale in (1.0, 10.0):
+        r.rewards *= scale
+        b = make_ppo_batch(r, pi, gamma=0.9, lam=0.9, max_discard=0, terminal_reward=0)
+        terms.append(loss_terms(pi, b, torch.arange(len(b.obs)), PPOParams(), zeta))
+    assert float(terms[1]["surrogate"]) == pytest.approx(float(terms[0]["surrogate"]), abs=1e-6)
+    assert float(terms[1]["penalty"]) == pytest.approx(float(terms[0]["penalty"]) / 10, rel=1e-4)
 
 
 def test_a_truncated_step_bootstraps_from_its_final_observation():

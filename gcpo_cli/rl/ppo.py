@@ -4,6 +4,11 @@
 - ``acppo``: maximise L^{CCLIP+VF+S}, L^CCLIP = L^CLIP - sum_i zeta_i J_Ci(pi_theta) (paper eq. 3),
   with J_Ci(pi_theta) - J_Ci(pi_k) estimated by the importance-weighted cost advantages,
   pessimistically clipped like the reward surrogate: E[max(r A_Ci, clip(r, 1 +- eps) A_Ci)].
+  The reward surrogate uses normalised advantages (A / sigma_A), so the cost term is divided by
+  the same sigma_A: the loss is (L^CLIP - sum_i zeta_i J_Ci) / sigma_A, and zeta_i is the reward
+  per step that a violating step costs. Unscaled, a zeta of 1 weighed a violation about
+  sigma_A (~6 in the learning benchmark's hCPPO phase) times as much as a step of reward, and
+  the update bought the violation rate down by standing still (measured, BENCHMARKS.md).
 - ``hcppo``: maximise L^{CLIP+VF+S} subject to the trust-region cost constraint of paper eq. 1,
   J_Ci(pi_k) + 1/(1-gamma) E[A_Ci] <= d_i, enforced by a backtracking line search after the
   update (``backtrack``).
@@ -80,7 +85,7 @@ def loss_terms(
     ratio = torch.exp(logp - b.logp[idx])
     clip_obj = surrogate(ratio, b.advantages[idx], p.clip)
     cost_change = cost_surrogate(ratio, b.cost_advantages[idx], p.clip)
-    penalty = (zeta * (b.mean_costs + cost_change)).sum()  # sum_i zeta_i J_Ci (per step)
+    penalty = (zeta * (b.mean_costs + cost_change)).sum() / b.advantage_std  # sum zeta_i J_Ci
     value_loss = ((policy.values(b.obs[idx]) - b.returns[idx]) ** 2).mean()
     entropy = dist.entropy().sum(-1).mean()
     loss = -(clip_obj - penalty) + p.value_coef * value_loss - p.entropy_coef * entropy

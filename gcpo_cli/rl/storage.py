@@ -34,12 +34,13 @@ class Batch:
     obs: torch.Tensor
     actions: torch.Tensor
     logp: torch.Tensor  # log-probability under the policy that is being updated (pi_k)
-    advantages: torch.Tensor  # normalised
+    advantages: torch.Tensor  # normalised: (A - mean) / advantage_std
     returns: torch.Tensor  # (B, 1 + n_costs)
-    cost_advantages: torch.Tensor  # (B, n_costs), centred, not scaled
+    cost_advantages: torch.Tensor  # (B, n_costs), centred, in cost units (hCPPO's g_i needs them)
     mean_costs: torch.Tensor  # (n_costs,) mean cost per step of pi_k on this batch
     kept: float  # share of the collected steps kept after the eta discard
     discarded: int
+    advantage_std: float = 1.0  # the reward advantages' std the surrogate was divided by
 
 
 @torch.no_grad()
@@ -72,15 +73,17 @@ def make_batch(
     actions = torch.as_tensor(r.actions.reshape(-1, r.actions.shape[-1])[flat])
     logp = policy.distribution(obs_kept).log_prob(actions).sum(-1)
     a = adv[:, 0]
+    a_std = float(a.std()) + 1e-8
     costs = r.costs.reshape(-1, r.costs.shape[-1])[flat]
     return Batch(
         obs=obs_kept,
         actions=actions,
         logp=logp,
-        advantages=torch.as_tensor((a - a.mean()) / (a.std() + 1e-8), dtype=torch.float32),
+        advantages=torch.as_tensor((a - a.mean()) / a_std, dtype=torch.float32),
         returns=torch.as_tensor(returns, dtype=torch.float32),
         cost_advantages=torch.as_tensor(adv[:, 1:] - adv[:, 1:].mean(0), dtype=torch.float32),
         mean_costs=torch.as_tensor(costs.mean(0), dtype=torch.float32),
         kept=float(flat.mean()),
         discarded=int((~flat).sum()),
+        advantage_std=a_std,
     )
