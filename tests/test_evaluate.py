@@ -17,6 +17,7 @@ from gcpo_cli.errors import GcpoError
 from gcpo_cli.evaluate import metrics, report
 from gcpo_cli.evaluate.runner import DelayLine
 from gcpo_cli.evaluate.scenario import Perturbation, check, variants
+from gcpo_cli.plot.sources import evaluate_agents
 from gcpo_cli.robot import RobotDescription
 from gcpo_cli.stage import resolved
 
@@ -294,3 +295,5 @@ def test_the_shipped_policy_evaluates_right_after_install(tmp_path):
     assert summary["checkpoint"].endswith("pretrained/gcpo_policy.pt")
     provenance = json.loads((REPO / "pretrained" / "gcpo_policy.json").read_text())
     assert {"command", "commit", "budget", "evaluation"} <= set(provenance)
+    (agent,) = evaluate_agents(out)  # no train run beside it: the legend reads the checkpoint
+    assert agent.label == "gcpo (pybullet, seed 0)" and agent.key == "gcpo"

@@ -9,6 +9,8 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from gcpo_cli.errors import GcpoError
+from gcpo_cli.evaluate.agents import checkpoint_path
+from gcpo_cli.rl.checkpoint import load_checkpoint
 
 
 def need(path: Path, stage: str, what: str) -> Path:
@@ -56,8 +58,12 @@ def evaluate_agents(run: Path) -> list[AgentRun]:
         ckpt = Path(str(cfg.get("checkpoint") or ""))
         train_run = ckpt if ckpt.is_dir() else ckpt.parent.parent
         algo, label = "policy", f"policy ({sim})"
+        tcfg = None
         if (train_run / "resolved_config.yaml").is_file():
             tcfg = config(train_run)
+        elif checkpoint_path(str(ckpt)).is_file():  # a shipped checkpoint (no run beside it):
+            tcfg = load_checkpoint(checkpoint_path(str(ckpt))).get("config")  # the config it holds
+        if tcfg:
             algo = tcfg.get("algo", {}).get("name", "policy")
             label = f"{algo} ({sim}, seed {tcfg.get('seed', '?')})"
         agents.append(AgentRun(run, agent, label, algo))
