@@ -8,7 +8,7 @@ import pytest
 
 from gcpo_cli.config import compose
 from gcpo_cli.env.factory import env_config
-from gcpo_cli.env.randomize import StepNoise, draw_episode
+from gcpo_cli.env.randomize import StepNoise, draw_command, draw_episode
 from gcpo_cli.errors import ConfigError
 from gcpo_cli.robot.description import N_LINKS
 from tests.conftest import make_batch
@@ -34,6 +34,20 @@ def test_episode_draws_stay_in_their_ranges(paper_cfg):
             assert np.all(d.command >= paper_cfg.command_low)
             assert np.all(d.command <= paper_cfg.command_high)
             assert d.robot.mass_scale.shape == (N_LINKS,)
+
+
+def test_one_axis_commands_move_along_one_axis_at_a_time():
+    cfg = env_config(compose("env_info", ["task.command_axes=one"]))
+    rng = np.random.default_rng(0)
+    commands = np.array([draw_command(cfg, rng) for _ in range(600)])
+    moving = commands != 0
+    assert (moving.sum(axis=1) == 1).all()  # exactly one axis, every time
+    assert np.allclose(moving.mean(axis=0), 1 / 3, atol=0.07)  # the three axes evenly
+    assert np.all(commands >= cfg.command_low) and np.all(commands <= cfg.command_high)
+    with pytest.raises(ConfigError, match="task.command"):
+        env_config(compose("env_info", ["task.command_axes=one", "task.command.forward=[0.2,1]"]))
+    with pytest.raises(ConfigError, match="task.command_axes"):
+        env_config(compose("env_info", ["task.command_axes=some"]))
 
 
 def test_randomisation_off_gives_the_nominal_episode(default_cfg):

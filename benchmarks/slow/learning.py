@@ -1,11 +1,12 @@
 """Learning benchmark (slow, not CI): gcpo, cppo, ppo and rsl_rl's PPO at one budget.
 
-Every learner gets the same seed, the same environments (``experiment=walk``: forward commands
-0-0.8 m/s changed every 2.5 s, the actuator network, the paper's randomisation) and the same
+Every learner gets the same seed, the same environments (``--experiment``, default ``walk``:
+forward commands 0-0.8 m/s changed every 2.5 s; ``walk_omni``: sideways and turning ones too;
+the actuator network, the paper's randomisation) and the same
 budget of environment steps in all (``--budget``, default 2 M). GCPO's teacher steps count: the
 DART reference data (``gcpo gen-reference`` on the same network) is paid out of its budget, so its
 Alg. 1 schedule is cut to what is left. Learning is read from the deterministic evaluations in
-each run's metrics.csv (``eval_*``, every 5 policy iterations: the nominal robot, no noise, η off,
+each run's metrics.csv (``eval_*``, every 10 policy iterations: the nominal robot, no noise, η off,
 falls counted), never from training rollouts: steps to a settled forward RMS <= 0.15 m/s at every
 evaluated command with no fall, the final figures and the wall time. Then the best checkpoint of
 each learner and the trot controller go through ``gcpo evaluate scenario=tracking`` (8 episodes).
@@ -48,11 +49,11 @@ def plan_steps(schedule: dict, algo: str, batch: int) -> int:
     return batch * sum(s.kind != "guided" for s in steps)
 
 
-def schedules(budget: int, teacher: int, seed: int) -> tuple[dict[str, dict], int]:
+def schedules(budget: int, teacher: int, seed: int, experiment: str) -> tuple[dict[str, dict], int]:
     """Alg. 1's schedule per learner, sized to ``budget`` steps in all: gcpo keeps the
     experiment's aCPPO phase and gets as many hCPPO iterations as the rest allows; cppo and ppo
     run the same number of hCPPO iterations and a longer aCPPO phase (c_max scaled up)."""
-    cfg = compose("train", ["experiment=walk", f"seed={seed}"])
+    cfg = compose("train", [f"experiment={experiment}", f"seed={seed}"])
     base = {k: cfg.algo.schedule[k] for k in cfg.algo.schedule}
     batch = int(cfg.train.num_envs) * int(cfg.train.n_steps)
     hard = math.ceil(base["c_max_hard"] / batch) * batch
@@ -144,6 +145,9 @@ def main() -> None:
     parser.add_argument(
         "--teacher", default="trot", help="the controller option of the reference data and baseline"
     )
+    parser.add_argument(
+        "--experiment", default="walk", help="the train experiment (walk, or walk_omni: + turns)"
+    )
     args = parser.parse_args()
     out = args.out.resolve()
     out.mkdir(parents=True, exist_ok=True)
@@ -164,7 +168,7 @@ def main() -> None:
     n_envs = meta["config"]["gen_reference"]["num_envs"]
     teacher = int(round(sum(s["duration_s"] for s in meta["schedule"]) / meta["control_dt"]))
     teacher *= n_envs  # every step the teacher took, kept in the dataset or cut with a fall
-    plans, _ = schedules(args.budget, teacher, args.seed)
+    plans, _ = schedules(args.budget, teacher, args.seed, args.experiment)
     results: dict[str, dict] = {}
     curves: dict[str, pd.DataFrame] = {}
     for algo in args.algos.split(","):
@@ -186,6 +190,8 @@ def main() -> None:
                     str(args.seed),
                     "--budget",
                     str(args.budget),
+                    "--experiment",
+                    args.experiment,
                 ],
                 cwd=out,
                 check=True,
@@ -196,7 +202,7 @@ def main() -> None:
             wall = gcpo(
                 out,
                 "train",
-                "experiment=walk",
+                f"experiment={args.experiment}",
                 f"algo={algo}",
                 f"seed={args.seed}",
                 f"actuator.path={net}",
@@ -222,6 +228,7 @@ def main() -> None:
         "budget": args.budget,
         "overrides": args.override,
         "teacher": args.teacher,
+        "experiment": args.experiment,
         "results": results,
         "seed": args.seed,
         "machine": MACHINE,

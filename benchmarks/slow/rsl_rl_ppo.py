@@ -106,11 +106,18 @@ def main() -> None:
     parser.add_argument("--net", type=Path, required=True)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--budget", type=int, default=2_000_000)
+    parser.add_argument("--experiment", default="walk", help="the train experiment it runs")
     args = parser.parse_args()
     torch.manual_seed(args.seed)
     torch.set_num_threads(1)
     composed = compose(
-        "train", ["experiment=walk", "algo=ppo", f"actuator.path={args.net}", f"seed={args.seed}"]
+        "train",
+        [
+            f"experiment={args.experiment}",
+            "algo=ppo",
+            f"actuator.path={args.net}",
+            f"seed={args.seed}",
+        ],
     )
     plain = resolved(composed)
     t, a = composed.train, composed.algo

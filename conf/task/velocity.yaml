@@ -6,6 +6,7 @@ command:
   forward: [-1.0, 1.0]    # m/s
   lateral: [-0.5, 0.5]    # m/s
   yaw_rate: [-1.0, 1.0]   # rad/s
+command_axes: all         # all: uniform in the box; one: one axis drawn, the others 0
 initial_joint_noise: 0.05 # rad, uniform, around the nominal pose
 fall:                     # always on (not a paper term): ends episodes that η does not catch
   min_base_height: 0.15   # m

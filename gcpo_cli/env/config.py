@@ -235,6 +235,7 @@ class EnvConfig:
     resample_steps: int | None  # a new command every this many steps within an episode
     command_low: np.ndarray
     command_high: np.ndarray
+    command_one_axis: bool  # task.command_axes = one: each command moves along one axis only
     initial_joint_noise: float
     fall_min_height: float
     fall_max_tilt: float
@@ -267,6 +268,14 @@ class EnvConfig:
             require(ok, f"task.command.{axis}", r, "finite [lo, hi], lo <= hi")
             low.append(float(r[0]))
             high.append(float(r[1]))
+        axes = task.get("command_axes", "all")
+        require(axes in ("all", "one"), "task.command_axes", axes, "all or one")
+        require(
+            axes == "all" or all(lo <= 0.0 <= hi for lo, hi in zip(low, high, strict=True)),
+            "task.command",
+            dict(task["command"]),
+            "ranges that hold 0 with command_axes=one (the other axes are held at 0)",
+        )
         terms = rew["terms"]
         for name in REWARD_NAMES:
             require(name in terms, "reward.terms", sorted(terms), f"a '{name}' entry")
@@ -314,6 +323,7 @@ class EnvConfig:
             else max(1, int(round(resample / _positive(sim["control_dt"], "sim.control_dt")))),
             command_low=np.array(low),
             command_high=np.array(high),
+            command_one_axis=axes == "one",
             initial_joint_noise=float(noise),
             fall_min_height=float(task["fall"]["min_base_height"]),
             fall_max_tilt=_positive(task["fall"]["max_tilt"], "task.fall.max_tilt"),

@@ -47,8 +47,17 @@ def draw_episode(cfg: EnvConfig, rng: np.random.Generator, noise_scale: float) -
 
 
 def draw_command(cfg: EnvConfig, rng: np.random.Generator) -> np.ndarray:
-    """(3,) a command from the task's ranges: forward, lateral, yaw rate."""
-    return rng.uniform(cfg.command_low, cfg.command_high)
+    """(3,) a command from the task's ranges: forward, lateral, yaw rate. With
+    ``command_one_axis`` one axis with a range is drawn, the others are 0: the commands the
+    evaluation's tracking scenario gives and the reference data holds, not their combinations."""
+    if not cfg.command_one_axis:
+        return rng.uniform(cfg.command_low, cfg.command_high)
+    command = np.zeros(3)
+    axes = np.flatnonzero(cfg.command_high > cfg.command_low)
+    if len(axes):
+        k = axes[rng.integers(len(axes))]
+        command[k] = rng.uniform(cfg.command_low[k], cfg.command_high[k])
+    return command
 
 
 class StepNoise:
