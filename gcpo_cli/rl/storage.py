@@ -40,7 +40,7 @@ class Batch:
     mean_costs: torch.Tensor  # (n_costs,) mean cost per step of pi_k on this batch
     kept: float  # share of the collected steps kept after the eta discard
     discarded: int
-    advantage_std: float = 1.0  # the reward advantages' std the surrogate was divided by
+    advantage_std: float  # the reward advantages' std the surrogate was divided by
 
 
 @torch.no_grad()
