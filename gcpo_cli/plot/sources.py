@@ -58,11 +58,11 @@ def evaluate_agents(run: Path) -> list[AgentRun]:
         ckpt = Path(str(cfg.get("checkpoint") or ""))
         train_run = ckpt if ckpt.is_dir() else ckpt.parent.parent
         algo, label = "policy", f"policy ({sim})"
-        tcfg = None
+        tcfg, shipped = None, checkpoint_path(str(ckpt))
         if (train_run / "resolved_config.yaml").is_file():
             tcfg = config(train_run)
-        elif checkpoint_path(str(ckpt)).is_file():  # a shipped checkpoint (no run beside it):
-            tcfg = load_checkpoint(checkpoint_path(str(ckpt))).get("config")  # the config it holds
+        elif shipped.is_file():  # a shipped checkpoint, no run beside it: the config it holds
+            tcfg = load_checkpoint(shipped).get("config")
         if tcfg:
             algo = tcfg.get("algo", {}).get("name", "policy")
             label = f"{algo} ({sim}, seed {tcfg.get('seed', '?')})"
