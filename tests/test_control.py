@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from gcpo_cli.control.ik import foot_jacobians, leg_ik
+from gcpo_cli.env.layout import obs_slices
 from gcpo_cli.robot.kinematics import Geometry, legs
 from tests.conftest import make_batch, trot_batch
 
@@ -93,3 +94,62 @@ def test_omnidirectional_trot_turns_in_place_and_walks_sideways_on_the_drive_mod
     env.close()
     assert 0.4 < mean[0, 1] < 0.6 and abs(mean[0, 0]) < 0.05  # turns, does not drift
     assert 0.4 < mean[1, 0] < 0.6 and abs(mean[1, 1]) < 0.1  # walks sideways, does not turn
+
+
+def test_swing_feedforward_lets_the_drives_follow_the_swing_path():
+    """On ``actuator=sea`` (k_p 48, k_d 1, delay, 40 Hz lag) a hanging leg lags its swing path;
+    the feed-forward (I q_dd + k_d q_d) / k_p takes most of that lag away (measured on the ground
+    at 0.8 m/s: the hip 0.3 rad behind, the front foot landing late at ~2 m/s)."""
+    from gcpo_cli.config import compose
+    from gcpo_cli.control.trot import TrotController, TrotParams
+
+    cfg = compose("gen_reference", ["actuator=sea", "controller=trot_omni"])
+    env = make_batch(2, ("actuator=sea", "task.max_episode_steps=5000"), autoreset=False)
+    command = np.array([[0.8, 0.0, 0.0]] * 2)
+    obs, _ = env.reset(seed=0, options={"command": command})
+    env.hang(np.arange(2), 0.3)
+    # in the air the velocity feedback would wind up and stretch the swings out of reach
+    fixed = dict(fast={}, stance_gain=0.0, velocity_integral=0.0, raibert_gain=0.0)
+    trots = [
+        TrotController.for_env(
+            env.cfg, 1, TrotParams(**{**cfg.controller, **fixed, "swing_feedforward": share})
+        )
+        for share in (0.0, 1.0)
+    ]
+    joints = obs_slices()["joint_position"]
+    assert trots[1].kd == env.cfg.kd > 0  # the drive's damping, read from the actuator config
+    lag = [[], []]
+    for t in range(int(2.0 / env.cfg.control_dt)):
+        action = np.concatenate([trot.act(obs[i : i + 1]) for i, trot in enumerate(trots)])
+        obs, *_ = env.step(action)
+        for i, trot in enumerate(trots):
+            swinging = np.repeat(~trot.stance[0], 3)
+            if t * env.cfg.control_dt > 0.5 and swinging.any():
+                planned = leg_ik(env.cfg.robot, trot.feet)[0]  # the body is held level
+                lag[i].append(np.abs(obs[i, joints] - planned)[swinging].mean())
+    env.close()
+    plain, fed = (float(np.mean(x)) for x in lag)
+    assert fed < 0.7 * plain, (plain, fed)  # measured: 0.15 rad -> 0.08 rad
+
+
+def test_omnidirectional_trot_targets_have_no_one_step_jumps_at_speed():
+    """A clone learns the teacher's action from what it observes; one-step target jumps are not
+    in that. Two were measured and removed: the swing path's derivatives clipped at lift-off and
+    touchdown (jumps of ~5 rad), and the feed-forward switched on and off there (~0.9 rad)."""
+    from gcpo_cli.config import compose
+    from gcpo_cli.control.trot import TrotController, TrotParams
+
+    cfg = compose("gen_reference", ["actuator=sea", "controller=trot_omni"])
+    overrides = ("actuator=sea", "task.max_episode_steps=5000", "constraints.eta.enabled=false")
+    env = make_batch(1, overrides, autoreset=False)
+    obs, _ = env.reset(seed=0, options={"command": np.array([[0.8, 0.0, 0.0]])})
+    trot = TrotController.for_env(env.cfg, 1, TrotParams(**cfg.controller))
+    actions = []
+    for _ in range(int(2.5 / env.cfg.control_dt)):
+        actions.append(trot.act(obs)[0])
+        obs, _, terminated, _, _ = env.step(actions[-1][None])
+        assert not terminated[0]
+    env.close()
+    assert trot.v_ref[0, 0] > trot.p.fast_speed  # the feed-forward at its fast share
+    jumps = np.abs(np.diff(actions[200:], axis=0)).max(axis=1)
+    assert jumps.max() < 0.5, jumps.max()  # unfaded (swing_feedforward_fade=0): 0.73 here

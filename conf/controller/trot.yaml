@@ -12,6 +12,7 @@ integral_limit: 0.6        # m/s, bound on what the integral adds to the stance 
                            # (0.17 / 0.43 / 0.65 m/s at 0.25 / 0.5 / 0.8), 0.6 reaches
                            # 0.23 / 0.48 / 0.77 and changes nothing on the ideal PD
 attitude_gain: 1.5         # feet rotated against roll/pitch, per rad
+swing_pitch_gain: 1.5      # the same for the pitch of swing feet (1.0: placed for the actual pitch)
 attitude_damping: 0.01     # s
 gravity_compensation: 0.3  # share of the weight fed forward through J^T F / k_p
 yaw_gain: 0.0              # stance turning per rad/s of yaw-rate error; 1.0 turns it the wrong way
@@ -27,6 +28,9 @@ force_integral_limit: 0.5  # m/s and rad/s, the most the integral adds to the er
 force_gain_speed: 0.0      # m/s: the force gains fade with the forward command, reaching ...
 force_gain_floor: 1.0      # ... this share of their value at that speed (0 speed: no fading)
 lateral_stance_feedback: 1.0  # share of the stance-speed feedback applied sideways
+swing_feedforward: 0.0     # share of the swing path's (I q_dd + k_d q_d) / k_p fed to swing legs
+swing_inertia: [0.05, 0.12, 0.02]  # kg m^2, the leg about HAA, HFE, KFE (thigh 1.7 kg at ~0.2 m)
+swing_feedforward_fade: 0.0  # share of the swing over which it fades in and out (no target steps)
 centring_gain: 0.5         # touchdown shifted sideways against the feet's mean lateral drift (1.0: falls at 0.8 m/s)
 # Gain scheduling on the ramped forward command: the gains above up to slow_speed, these from
 # fast_speed on, blended between (the gains above bounce the robot off the ground at 0.8 m/s).

@@ -1,10 +1,12 @@
-# The omnidirectional trot: trot.yaml's controller with a slower gait and stance forces for the
-# lateral and yaw commands (gcpo_cli/control/trot.py). Measured with
+# The omnidirectional trot: trot.yaml's controller with a slower gait, stance forces for the
+# lateral and yaw commands, and a swing feed-forward at speed (gcpo_cli/control/trot.py).
+# Measured with
 #   gcpo gen-reference experiment=reference_check actuator=sea controller=trot_omni
 # (BENCHMARKS.md "Reference controller"): turns and walks sideways where trot.yaml barely moves,
-# with 3-6x fewer kappa joint-acceleration violations; but at forward speed its touchdowns pass
-# the eta limit (5,000 rad/s^2), so with eta on it terminates where trot.yaml does not. Not yet
-# the default of gen-reference or of experiment=walk (issue "The reference controller").
+# trots at 0.8 m/s on two feet (98.6 % of steps), with 2-6x fewer kappa joint-acceleration
+# violations; but at forward speed its touchdowns pass the eta limit (5,000 rad/s^2), so with eta
+# on it terminates where trot.yaml does not, and a policy taught by it was not better overall.
+# Not yet the default of gen-reference or of experiment=walk (issue "The reference controller").
 defaults:
   - trot
   - _self_
@@ -21,5 +23,12 @@ force_integral: 2.0
 force_gain_speed: 0.3
 force_gain_floor: 0.15
 lateral_stance_feedback: 0.0  # the kinematic lateral feedback ran away (rolled over at 2 m/s)
+swing_feedforward: 0.1     # share of the swing feed-forward up to slow_speed (0.2 fell at 0.5 m/s
+                           # sideways in 2 of 4 trials, 0.4 in most) ...
+swing_feedforward_fade: 0.05  # unfaded, a policy cloned from its data did not walk
+fast:
+  swing_feedforward: 0.7   # ... and from fast_speed on (0.8 m/s: two feet down on 83 % -> 99 %;
+                           # 1.0 fell)
+  swing_pitch_gain: 1.0    # swing feet for the body's actual pitch (1.5 sent them into the ground)
 centring_gain: 0.0         # the lateral force holds the pattern under the body (0.5 with a
                            # lateral force of 300 tracked +-0.3 m/s to 0.05 m/s, 0 with 150 to 0.04)

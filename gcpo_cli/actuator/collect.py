@@ -100,7 +100,7 @@ def collect(
     env = BatchedANYmalEnv(cfg, n)
     rec = _Recorder(n)
     nominal = np.tile(cfg.robot.nominal_q, (n, 1))
-    controller = TrotController(cfg.robot, n, dt, cfg.kp, trot)
+    controller = TrotController.for_env(cfg, n, trot)
     command_slice = obs_slices()["command"]
     low, high = cfg.command_low, cfg.command_high
 

@@ -21,116 +21,37 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
   alone turned 0.0 of a 0.5 rad/s command and rolled over at 0.5 m/s lateral on
   ``actuator=sea``. ``controller=trot_omni`` sets them (with a slower gait); ``controller=trot``
   leaves them off;
+- swing legs may get a feed-forward offset (I q_dd + k_d q_d) / k_p from their planned path
+  (``swing_feedforward``), so that the PD drives follow the swing: at k_p 48 the hip lagged
+  its swing target by 0.3 rad at 0.8 m/s, and the front foot, behind its path, came down
+  at ~2 m/s and bounced off the ground in early stance;
 - the feedback gains are scheduled on the ramped forward command (``fast``).
 
 Measured by ``gcpo gen-reference experiment=reference_check controller=trot_omni`` (BENCHMARKS.md
 "Reference controller", 4 environments, 10 s per command): on ``actuator=sea`` and
-``actuator=net`` every command from 0.25 to 0.8 m/s forward, +-0.5 m/s lateral and +-1 rad/s
-yaw held without a fall to settled RMS <= 0.09 m/s / 0.06 rad/s; 1 m/s forward is not tracked.
+``actuator=net``, 0.25 to 0.8 m/s forward with two feet down on >= 98.6 % of steps, settled RMS
+<= 0.11 m/s; +-0.3 m/s lateral and +-1 rad/s yaw to <= 0.05; 1 m/s at 0.13 m/s RMS (two feet
+on 82-84 %); one fall in 4 x 10 s at +0.5 m/s lateral on each drive model.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from gcpo_cli.control.ik import foot_jacobians, leg_ik
+from gcpo_cli.control.trot_params import TrotParams
 from gcpo_cli.env.layout import obs_slices
-from gcpo_cli.errors import require
 from gcpo_cli.robot import RobotDescription
 from gcpo_cli.robot.kinematics import Geometry, legs
+
+if TYPE_CHECKING:
+    from gcpo_cli.env.config import EnvConfig
 
 _S = obs_slices()
 # Diagonal pairs: LF and RH together, RF and LH half a period later.
 PHASE_OFFSET = np.array([0.0, 0.5, 0.5, 0.0])
-
-
-@dataclass(frozen=True)
-class TrotParams:
-    period: float = 0.3  # s, one full gait cycle
-    duty: float = 0.7  # fraction of the period each foot is on the ground (> 0.5: overlap)
-    clearance: float = 0.05  # m, swing height above the ground
-    height: float = 0.45  # m, desired base height
-    raibert_gain: float = 0.05  # s, touchdown shift per m/s of velocity error
-    stance_gain: float = 0.5  # extra stance-foot speed per m/s of velocity error
-    attitude_gain: float = 1.5  # feet rotated against the measured roll/pitch, per rad
-    attitude_damping: float = 0.0  # s, the same per rad/s of roll/pitch rate
-    gravity_compensation: float = 0.3  # share of the weight fed forward through J^T F / k_p
-    velocity_integral: float = 1.0  # 1/s, integral of the velocity error in the stance speed
-    integral_limit: float = 0.2  # m/s, the most the integral term may add to the stance speed
-    # extra stance turning per rad/s of yaw-rate error; off, because the yaw rate oscillates at
-    # the gait frequency and 1.0 was measured to turn the robot the wrong way
-    yaw_gain: float = 0.0
-    acceleration: float = 1.0  # m/s^2 (and rad/s^2): the controller ramps towards the command
-    # touchdown shifted sideways against the measured mean lateral offset of all four feet from
-    # nominal: without it the feet are left behind in lateral walking and leave the eta region
-    centring_gain: float = 0.5
-    # Gain scheduling on the ramped forward command |v_x|: the gains above hold up to
-    # slow_speed, the values in ``fast`` from fast_speed on, linearly blended between. One set
-    # did not serve both: gains that track 0.5 m/s to 0.1 m/s RMS bounce the robot off the
-    # ground (all feet in the air) at 0.8 m/s.
-    fast: dict[str, float] = field(default_factory=dict)
-    slow_speed: float = 0.5  # m/s
-    fast_speed: float = 0.8  # m/s
-    # Below this ramped command (every axis, m/s and rad/s) with a zero command, the clock stops
-    # at the next phase with all four feet down and the robot stands still; 0: always stepping.
-    # A trot that steps in place at a zero command teaches a clone that cannot tell standing
-    # still (where it ends up) from stepping (what the data shows): measured, such clones stood
-    # when a command came after a stop.
-    stand_below: float = 0.0
-    # Stance forces: the ground forces a lateral-velocity and a yaw-rate error call for, shared
-    # over the stance feet and fed forward as -J^T F / k_p like the weight. Through PD drives at
-    # k_p 48 the stance legs are a lateral spring that, under the body's mass, resonates near
-    # 0.7 Hz: at a 2-3 Hz gait, foot targets moved sideways do not move the body (measured:
-    # the stance feet moved against their targets and a 0.5 rad/s yaw command turned it 0.0).
-    lateral_force_gain: float = 0.0  # N per m/s of lateral velocity error
-    yaw_force_gain: float = 0.0  # N m per rad/s of yaw-rate error
-    # integral action on both: the forces act on e + force_integral * int(e), the integral
-    # bounded to +-force_integral_limit (m/s, rad/s), so a steady command is reached in full
-    force_integral: float = 0.0  # 1/s
-    force_integral_limit: float = 0.5
-    # the force gains fade with the ramped forward command, to force_gain_floor of their value
-    # at force_gain_speed and beyond: gains that hold a turn in place to 0.03 rad/s RMS
-    # (200 N m s/rad) threw a 0.8 m/s trot off its feet, whose own yaw sway is ~0.5 rad/s RMS
-    force_gain_speed: float = 0.0  # m/s; 0: no fading
-    force_gain_floor: float = 1.0
-    # the share of the stance-speed feedback (stance_gain, velocity_integral) applied sideways;
-    # through the soft lateral spring the body's response to stance-foot motion at the gait
-    # frequency is inverted, so this feedback runs away (measured: 0.3 m/s lateral rolled the
-    # robot over at 2 m/s); the lateral force takes its place
-    lateral_stance_feedback: float = 1.0
-    name: str = "trot"  # the config group's option name (evaluate tells agents apart by it)
-
-    def __post_init__(self) -> None:
-        unknown = sorted(set(self.fast) - set(SCHEDULED))
-        require(not unknown, "controller.fast", unknown, f"gains among {list(SCHEDULED)}")
-        speeds = [self.slow_speed, self.fast_speed]
-        require(
-            0 <= speeds[0] < speeds[1],
-            "controller.slow_speed/fast_speed",
-            speeds,
-            "0 <= slow < fast",
-        )
-
-    def scheduled(self, speed: np.ndarray) -> dict[str, np.ndarray]:
-        """Each scheduled gain at forward speeds ``speed`` (N,), as (N, 1) columns."""
-        w = np.clip((np.abs(speed) - self.slow_speed) / (self.fast_speed - self.slow_speed), 0, 1)
-        out = {}
-        for key in SCHEDULED:
-            slow = getattr(self, key)
-            out[key] = (slow + w * (float(self.fast.get(key, slow)) - slow))[:, None]
-        return out
-
-
-SCHEDULED = (
-    "stance_gain",
-    "raibert_gain",
-    "velocity_integral",
-    "integral_limit",
-    "attitude_damping",
-    "acceleration",
-)
 
 
 def _rp_matrix(rpy: np.ndarray) -> np.ndarray:
@@ -160,8 +81,9 @@ class TrotController:
         dt: float,
         kp: float,
         params: TrotParams | None = None,
+        kd: float = 0.0,
     ) -> None:
-        self.robot, self.dt, self.kp = robot, dt, kp
+        self.robot, self.dt, self.kp, self.kd = robot, dt, kp, kd
         self.p = params or TrotParams()
         self.geometry = Geometry.of([robot] * num_envs)
         self.weight = robot.total_mass * 9.81
@@ -176,6 +98,19 @@ class TrotController:
         self.f_int = np.zeros((num_envs, 2))  # integral of the lateral and yaw-rate error
         self.still = np.ones(num_envs, dtype=bool)  # the clock is stopped (standing)
         self.reset(np.arange(num_envs))
+
+    @classmethod
+    def for_env(
+        cls,
+        env_cfg: EnvConfig,
+        num_envs: int,
+        params: TrotParams | None = None,
+        dt: float | None = None,
+    ) -> TrotController:
+        """The trot on ``env_cfg``'s robot and drive gains (k_p, k_d), acting every ``dt``
+        seconds (the environment's control step unless given)."""
+        dt = env_cfg.control_dt if dt is None else dt
+        return cls(env_cfg.robot, num_envs, dt, env_cfg.kp, params, env_cfg.kd)
 
     def reset(self, env_ids: np.ndarray) -> None:
         self.phase[env_ids] = 0.0
@@ -240,21 +175,16 @@ class TrotController:
             actual = legs(self.geometry, obs[:, _S["joint_position"]]).feet[..., :2]
             drift_y = (actual[..., 1] - self.nominal_xy[:, 1]).mean(axis=1)  # whole pattern
             touchdown[..., 1] -= p.centring_gain * drift_y[:, None]
-        s = np.clip((psi - p.duty) / (1.0 - p.duty), 0.0, 1.0)[..., None]
-        # Cubic Hermite from lift-off to touchdown, leaving and meeting the ground at the stance
-        # feet's speed, so that a landing foot is not stopped dead by the ground.
+        s = np.clip((psi - p.duty) / (1.0 - p.duty), 0.0, 1.0)
         t_swing = p.period * (1.0 - p.duty)
         ground = -drift[:, None, :] * t_swing
-        lo = self.liftoff[..., :2]
-        swing_xy = (
-            (2 * s**3 - 3 * s**2 + 1) * lo
-            + (s**3 - 2 * s**2 + s) * ground
-            + (3 * s**2 - 2 * s**3) * touchdown
-            + (s**3 - s**2) * ground
-        )
-        self.feet[..., :2] = np.where(stance[..., None], moved, swing_xy)
-        lift = np.where(stance, 0.0, p.clearance * (1.0 - np.cos(2 * np.pi * s[..., 0])) / 2)
-        self.feet[..., 2] = -self._foot_centre_height + lift
+
+        def swing_path(at: np.ndarray, clip: bool = True) -> np.ndarray:
+            return self._swing_path(at, self.liftoff[..., :2], ground, touchdown, stance, clip)
+
+        swing = swing_path(s)
+        self.feet[..., :2] = np.where(stance[..., None], moved, swing[..., :2])
+        self.feet[..., 2] = swing[..., 2]
 
         # Targets for a level body (base frame = level frame), rotated against the measured roll
         # and pitch: stance legs then push the low side up. Placing the feet on the tilted
@@ -262,8 +192,35 @@ class TrotController:
         omega = obs[:, _S["angular_velocity"]]
         tilt = np.zeros_like(rpy)
         tilt[:, :2] = -(p.attitude_gain * rpy[:, :2] + g["attitude_damping"] * omega[:, :2])
-        feet_base = np.einsum("nji,nkj->nki", _rp_matrix(tilt), self.feet)
-        q = leg_ik(self.robot, feet_base)
+        untilt = _rp_matrix(tilt)
+        q = leg_ik(self.robot, np.einsum("nji,nkj->nki", untilt, self.feet))
+        swinging = np.repeat(~stance, 3, axis=1)
+        if np.any(g["swing_pitch_gain"] != p.attitude_gain):  # swing feet tilted their own way
+            tilt[:, 1] = -(g["swing_pitch_gain"][:, 0] * rpy[:, 1])
+            tilt[:, 1] -= g["attitude_damping"][:, 0] * omega[:, 1]
+            untilt = _rp_matrix(tilt)
+            swung = leg_ik(self.robot, np.einsum("nji,nkj->nki", untilt, self.feet))
+            q = np.where(swinging, swung, q)
+        if np.any(g["swing_feedforward"]):
+            # the path's derivatives by central differences in the clock, continued past lift-off
+            # and touchdown (clipped there, the differences gave one-step spikes of ~5 rad)
+            ds = dt / t_swing  # one control step of the clock, in swing phase
+            near = [
+                leg_ik(
+                    self.robot,
+                    np.einsum("nji,nkj->nki", untilt, swing_path(s + k * ds, clip=False)),
+                )
+                for k in (-1.0, 1.0)
+            ]
+            qd = (near[1] - near[0]) / (2 * dt)  # the path's joint speed and acceleration
+            qdd = (near[1] - 2 * q + near[0]) / dt**2
+            offset = (
+                np.tile(np.asarray(p.swing_inertia, dtype=float), 4) * qdd + self.kd * qd
+            ) / self.kp
+            if p.swing_feedforward_fade > 0:
+                fade = np.clip(np.minimum(s, 1.0 - s) / p.swing_feedforward_fade, 0.0, 1.0)
+                swinging = swinging * np.repeat(fade, 3, axis=1)
+            q = q + g["swing_feedforward"] * offset * swinging
         share = self._load_share(psi)
         pushed = error[:, 1:] + p.force_integral * self.f_int  # lateral, yaw rate
         force = self._stance_forces(share, pushed)
@@ -271,6 +228,30 @@ class TrotController:
         if np.any(force):
             q = q + self._force_offset(q, force, to_level)
         return q
+
+    def _swing_path(
+        self,
+        s: np.ndarray,
+        liftoff: np.ndarray,
+        ground: np.ndarray,
+        touchdown: np.ndarray,
+        stance: np.ndarray,
+        clip: bool = True,
+    ) -> np.ndarray:
+        """(N, 4, 3) swing-foot targets at swing phases ``s`` (N, 4; clipped to [0, 1]; stance
+        feet get the stance height; ``clip=False`` continues the path beyond them, for its
+        derivatives at the ends): a cubic Hermite in x-y from lift-off to touchdown, leaving
+        and meeting the ground at the stance feet's speed ``ground`` (per swing) so that a
+        landing foot is not stopped dead by the ground, and a cosine lift to ``clearance``."""
+        s = (np.clip(s, 0.0, 1.0) if clip else s)[..., None]
+        xy = (
+            (2 * s**3 - 3 * s**2 + 1) * liftoff
+            + (s**3 - 2 * s**2 + s) * ground
+            + (3 * s**2 - 2 * s**3) * touchdown
+            + (s**3 - s**2) * ground
+        )
+        lift = np.where(stance, 0.0, self.p.clearance * (1.0 - np.cos(2 * np.pi * s[..., 0])) / 2)
+        return np.concatenate([xy, (lift - self._foot_centre_height)[..., None]], axis=-1)
 
     def _stepping(self, cmd: np.ndarray) -> np.ndarray:
         """(N,) whether the clock advances: always, unless stand_below is set, the command is

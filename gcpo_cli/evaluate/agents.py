@@ -51,7 +51,7 @@ class TrotAgent:
     name = "trot"
 
     def __init__(self, env_cfg: EnvConfig, num_envs: int, dt: float, params: TrotParams) -> None:
-        self.trot = TrotController(env_cfg.robot, num_envs, dt, env_cfg.kp, params)
+        self.trot = TrotController.for_env(env_cfg, num_envs, params, dt)
 
     def reset(self, env_ids: np.ndarray) -> None:
         self.trot.reset(env_ids)

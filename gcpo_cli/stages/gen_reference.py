@@ -167,7 +167,7 @@ def run(cfg: DictConfig) -> None:
     plain["task"]["resample_s"] = None
     n = g.num_envs
     env = make_vector_env(n, plain, workers=g.workers)
-    trot = TrotController(env_cfg.robot, n, dt, env_cfg.kp, TrotParams(**cfg.controller))
+    trot = TrotController.for_env(env_cfg, n, TrotParams(**cfg.controller))
     noise = NoiseInjector(ActionNoise(**g.action_noise), n, int(cfg.seed))
     log = _Log(n)
     start = time.perf_counter()
