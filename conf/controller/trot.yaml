@@ -31,6 +31,7 @@ lateral_stance_feedback: 1.0  # share of the stance-speed feedback applied sidew
 swing_feedforward: 0.0     # share of the swing path's (I q_dd + k_d q_d) / k_p fed to swing legs
 swing_inertia: [0.05, 0.12, 0.02]  # kg m^2, the leg about HAA, HFE, KFE (thigh 1.7 kg at ~0.2 m)
 swing_feedforward_fade: 0.0  # share of the swing over which it fades in and out (no target steps)
+landing_gain: 0.0            # s; late-swing target raised per m/s that the hip falls (early touchdowns)
 centring_gain: 0.5         # touchdown shifted sideways against the feet's mean lateral drift (1.0: falls at 0.8 m/s)
 # Gain scheduling on the ramped forward command: the gains above up to slow_speed, these from
 # fast_speed on, blended between (the gains above bounce the robot off the ground at 0.8 m/s).

@@ -30,5 +30,7 @@ fast:
   swing_feedforward: 0.7   # ... and from fast_speed on (0.8 m/s: two feet down on 83 % -> 99 %;
                            # 1.0 fell)
   swing_pitch_gain: 1.0    # swing feet for the body's actual pitch (1.5 sent them into the ground)
+  landing_gain: 0.01       # s; late swing raised as the hips fall: at 0.7-0.9 m/s eta strikes
+                           # 21 -> 8, two feet 97.0 -> 98.8 %, forward RMS 0.109 -> 0.121 m/s
 centring_gain: 0.0         # the lateral force holds the pattern under the body (0.5 with a
                            # lateral force of 300 tracked +-0.3 m/s to 0.05 m/s, 0 with 150 to 0.04)

@@ -179,8 +179,18 @@ class TrotController:
         t_swing = p.period * (1.0 - p.duty)
         ground = -drift[:, None, :] * t_swing
 
+        # the hips' vertical speed (base heave and pitch rate): a falling body brings the ground
+        # up to a descending swing foot early
+        heave = np.einsum("nj,nj->n", to_level[:, 2], obs[:, _S["linear_velocity"]])
+        hip_vz = heave[:, None] - obs[:, _S["angular_velocity"]][:, 1:2] * self.nominal_xy[:, 0]
+        landing = np.asarray(g["landing_gain"] * hip_vz)
+
         def swing_path(at: np.ndarray, clip: bool = True) -> np.ndarray:
-            return self._swing_path(at, self.liftoff[..., :2], ground, touchdown, stance, clip)
+            path = self._swing_path(at, self.liftoff[..., :2], ground, touchdown, stance, clip)
+            if p.landing_gain or p.fast.get("landing_gain"):
+                late = np.clip((np.clip(at, 0.0, 1.0) - 0.5) / 0.2, 0.0, 1.0) * ~stance
+                path[..., 2] -= landing * late
+            return path
 
         swing = swing_path(s)
         self.feet[..., :2] = np.where(stance[..., None], moved, swing[..., :2])

@@ -85,6 +85,9 @@ class TrotParams:
     # touchdown: unfaded, the targets jumped by up to ~0.9 rad in one step there, and a policy
     # cloned from such data did not walk (BENCHMARKS.md "Reference controller")
     swing_feedforward_fade: float = 0.0
+    # s: late in the swing (from mid-swing, ramped in over a fifth of it) the swing foot's target
+    # is raised by this much per m/s that its hip falls (base heave and pitch rate)
+    landing_gain: float = 0.0
     name: str = "trot"  # the config group's option name (evaluate tells agents apart by it)
 
     def __post_init__(self) -> None:
@@ -117,4 +120,5 @@ SCHEDULED = (
     "acceleration",
     "swing_feedforward",
     "swing_pitch_gain",
+    "landing_gain",
 )
