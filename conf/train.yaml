@@ -30,3 +30,4 @@ train:
     stand_s: 0.0                    # zero command this long first (a start from standing)
     envs_per_command: 2
     seed: 12345                     # the same start states at every evaluation
+    keep: 0                         # the best this many evaluated policies kept (eval_<steps>.pt)

@@ -61,7 +61,9 @@ def metrics(run) -> pd.DataFrame:
 
 
 def test_train_smoke_runs_all_phases_and_exports(workdir):
-    res = gcpo("train", "debug=smoke", "train.export=true", "seed=5", cwd=workdir)
+    res = gcpo(
+        "train", "debug=smoke", "train.export=true", "train.eval.keep=2", "seed=5", cwd=workdir
+    )
     assert res.returncode == 0, res.stderr
     run = [
         r
@@ -82,6 +84,12 @@ def test_train_smoke_runs_all_phases_and_exports(workdir):
     best = evals.loc[score.idxmax()]  # the first of equal scores, as the runner keeps it
     saved = load_checkpoint(run / "checkpoints" / "best.pt")["info"]
     assert saved["plan_index"] == int(best["plan_index"]) + 1, (saved, best)
+    # train.eval.keep=2: the two best evaluated policies are kept, the others deleted
+    ranked = evals.assign(score=score).sort_values(["score", "env_steps"], ascending=[False, True])
+    kept = sorted(p.name for p in (run / "checkpoints").glob("eval_*.pt"))
+    assert len(evals) > 2 and kept == sorted(f"eval_{s}.pt" for s in ranked["env_steps"][:2])
+    first = load_checkpoint(run / "checkpoints" / f"eval_{ranked['env_steps'].iloc[0]}.pt")
+    assert first["info"]["plan_index"] == saved["plan_index"]
     res = gcpo(
         "export",
         str(run / "checkpoints" / "best.pt"),

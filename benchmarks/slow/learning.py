@@ -8,8 +8,11 @@ DART reference data (``gcpo gen-reference`` on the same network) is paid out of 
 Alg. 1 schedule is cut to what is left. Learning is read from the deterministic evaluations in
 each run's metrics.csv (``eval_*``, every 10 policy iterations: the nominal robot, no noise, η off,
 falls counted), never from training rollouts: steps to a settled forward RMS <= 0.15 m/s at every
-evaluated command with no fall, the final figures and the wall time. Then the best checkpoint of
-each learner and the trot controller go through ``gcpo evaluate scenario=tracking`` (8 episodes).
+evaluated command with no fall, the final figures and the wall time. Then each learner's policy
+and the trot controller go through ``gcpo evaluate scenario=tracking`` (8 episodes, seed 0). The
+policy is chosen among the best ``train.eval.keep`` periodic evaluations' checkpoints
+(``experiment=walk``: 4) by the same scenario under another seed (1000 + ``--seed``): fewest
+falls, then the lowest worst settled forward RMS; without kept checkpoints, ``best.pt``.
 ``--teacher`` names the controller option (``conf/controller``) that records the reference data
 and is the baseline (default ``trot``). Writes ``<out>/learning.png``, ``<out>/results.json`` and
 ``<out>/results.md``; prints one JSON line.
@@ -117,6 +120,28 @@ def tracking(
     return {"segments": frame[keep].round(4).to_dict("records")}
 
 
+def select(cwd: Path, run: Path, net: Path, reuse: bool, seed: int) -> tuple[Path, dict]:
+    """The kept checkpoint (``eval_*.pt``) that does best in the tracking scenario under
+    ``seed`` (the report's is 0, so the choice is not fitted to the figures reported), and
+    each candidate's (falls, worst settled forward RMS); ``best.pt`` if none was kept."""
+    candidates = sorted(run.glob("checkpoints/eval_*.pt"))
+    if not candidates:
+        return run / "checkpoints" / "best.pt", {}
+    scores = {}
+    for checkpoint in candidates:
+        where = run.parent.parent / "select" / run.name / checkpoint.stem
+        summary = where / "policy" / "tracking" / "summary.csv"
+        if not (reuse and summary.is_file()):
+            _evaluate(cwd, where, net, [f"checkpoint={checkpoint}", f"seed={seed}"])
+        f = pd.read_csv(summary)
+        forward = f[(f["command_forward"] > 0) & (f["command_lateral"] == 0)]
+        forward = forward[forward["command_yaw_rate"] == 0]
+        worst = round(float(forward["rms_forward_settled"].max()), 4)
+        scores[checkpoint.name] = (int(f["falls"].sum()), worst)
+    chosen = min(scores, key=lambda name: scores[name])
+    return run / "checkpoints" / chosen, scores
+
+
 def _evaluate(cwd: Path, where: Path, net: Path, agent: list[str]) -> None:
     gcpo(
         cwd,
@@ -216,9 +241,11 @@ def main() -> None:
         results[algo] = summary(m, offset, wall)
         if algo == "gcpo":
             results[algo]["teacher_steps"] = teacher
-        best = run / "checkpoints" / "best.pt"
+        chosen, candidates = select(out, run, net, args.reuse, 1000 + args.seed)
+        results[algo]["checkpoint"] = str(chosen)
+        results[algo]["selection"] = candidates
         results[algo]["tracking"] = tracking(
-            out, out / "evaluate" / algo, net, best, args.reuse, args.teacher
+            out, out / "evaluate" / algo, net, chosen, args.reuse, args.teacher
         )
     trot = tracking(out, out / "evaluate" / "trot", net, None, args.reuse, args.teacher)
     results["trot"] = {"tracking": trot}

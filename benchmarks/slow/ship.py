@@ -1,6 +1,8 @@
 """Copy the learning benchmark's best GCPO policy and its actuator network into ``pretrained/``.
 
-``pretrained/gcpo_policy.pt`` is the benchmark's ``runs/gcpo/checkpoints/best.pt`` reduced to
+``pretrained/gcpo_policy.pt`` is the benchmark's chosen GCPO checkpoint (``results.json``'s
+``checkpoint``: the best of the kept evaluations in the tracking scenario; ``best.pt`` before
+the benchmark chose) reduced to
 what evaluation and fine-tuning need (the policy: weights, normaliser, log-std; no optimiser
 state), its config's ``actuator.path`` pointing at ``pretrained/anydrive.pt``, the network it
 was trained on. Each gets a JSON of provenance: the commands, the commit, the budget and the
@@ -53,20 +55,22 @@ def main() -> None:
     }
     (out / "anydrive.json").write_text(json.dumps(net_info, indent=1) + "\n")
 
-    payload = load_checkpoint(args.bench / "runs" / "gcpo" / "checkpoints" / "best.pt")
+    chosen = Path(gcpo.get("checkpoint", args.bench / "runs/gcpo/checkpoints/best.pt"))
+    payload = load_checkpoint(chosen)
     metrics = pd.read_csv(args.bench / "runs" / "gcpo" / "metrics.csv")
     row = metrics[metrics["plan_index"] == payload["info"]["plan_index"] - 1]
     picked = row["eval_rms_forward_max"].iloc[0] if len(row) else float("nan")
-    picked_eval = None if pd.isna(picked) else float(picked)  # best.pt's own step, if evaluated
+    picked_eval = None if pd.isna(picked) else float(picked)  # the chosen step's own, if evaluated
     config = payload["config"]
     config["actuator"]["path"] = NET
     config["train"]["reference"] = "data/reference/walk.parquet (not shipped)"
     state = {"policy": payload["trainer"]["policy"], "counters": payload["trainer"]["counters"]}
-    info = {**payload["info"], "shipped_from": str(args.bench / "runs/gcpo/checkpoints/best.pt")}
+    info = {**payload["info"], "shipped_from": str(chosen)}
     save_checkpoint(out / "gcpo_policy.pt", state, payload["arch"], config, info)
     policy_info = {
         "file": "pretrained/gcpo_policy.pt",
-        "what": "the learning benchmark's GCPO checkpoints/best.pt (its best periodic evaluation)",
+        "what": f"the learning benchmark's GCPO {chosen.name}, chosen by the tracking scenario",
+        "selection": gcpo.get("selection", {}),
         "command": " ".join(
             [
                 f"python benchmarks/slow/learning.py --out {args.bench} --net {args.net}",

@@ -13,7 +13,7 @@ train:
   num_envs: 64
   workers: 2
   n_steps: 100              # 6,400 samples per policy iteration; episodes span iterations
-  eval: {every: 10}
+  eval: {every: 10, keep: 4}  # the 4 best evaluated policies, for the benchmark to choose from
 algo:
   lr: 1.0e-4
   ppo: {lr_schedule: fixed, target_kl: 0.01}

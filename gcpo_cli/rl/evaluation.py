@@ -42,6 +42,7 @@ class EvalParams:
     stand_s: float = 0.0
     envs_per_command: int = 2
     seed: int = 12345  # the start states; the same at every evaluation of every run
+    keep: int = 0  # the best this many evaluated policies kept as checkpoints (rl/runner.py)
 
     def __post_init__(self) -> None:
         require(self.every >= 0, "train.eval.every", self.every, "an integer >= 0 (0: off)")
@@ -53,6 +54,7 @@ class EvalParams:
             self.envs_per_command,
             "an integer >= 1",
         )
+        require(self.keep >= 0, "train.eval.keep", self.keep, "an integer >= 0 (0: none)")
         ok = len(self.commands) > 0 and all(len(c) == 3 for c in self.commands)
         require(ok, "train.eval.commands", self.commands, "a list of [forward, lateral, yaw_rate]")
 

@@ -8,8 +8,12 @@ run their training through :meth:`Runner.learn`, in the manner of rsl_rl's
 for NaN/Inf, appended to ``metrics.csv`` (atomically, every step), and checkpoints are written:
 ``last.pt`` every ``checkpoint_every`` policy iterations and when the loop stops for any reason,
 ``best.pt`` at the best score so far (the evaluation's worst settled forward RMS when there is
-an evaluation, else the mean reward per step). A snapshot of the state after the last finished
-step is kept, so a stop (Ctrl-C, a NaN, a dead worker) never saves half a step.
+an evaluation, else the mean reward per step), and with ``eval.keep`` = k the k best-scored
+evaluated policies as ``eval_<environment steps>.pt`` (the rest deleted as they drop out): a
+short periodic evaluation picks single checkpoints unreliably (measured: the best one of a
+learning benchmark stood over 8 episodes of the tracking scenario), so a longer evaluation can
+choose among these. A snapshot of the state after the last finished step is kept, so a stop
+(Ctrl-C, a NaN, a dead worker) never saves half a step.
 """
 
 from __future__ import annotations
@@ -61,6 +65,16 @@ def score(row: dict, evaluated: bool) -> float | None:
     return None
 
 
+def kept_name(row: dict) -> str:
+    """The file an evaluated row's policy is kept in (``eval.keep``)."""
+    return f"eval_{int(row['env_steps'])}.pt"
+
+
+def _ranked(kept: list[tuple[float, str]]) -> list[tuple[float, str]]:
+    """Best score first; of equal scores the earlier policy, as ``best.pt`` keeps it."""
+    return sorted(kept, key=lambda sn: (-sn[0], int(sn[1][5:-3])))
+
+
 class Runner:
     def __init__(
         self,
@@ -72,6 +86,7 @@ class Runner:
         evaluation: PeriodicEvaluation | None = None,
         rows: list[dict] | None = None,
         wall_offset: float = 0.0,
+        kept_dir: Path | None = None,
     ) -> None:
         self.trainer, self.steps, self.out = trainer, steps, out
         self.save, self.checkpoint_every = save, checkpoint_every
@@ -81,6 +96,14 @@ class Runner:
         self._evaluated = evaluation is not None and evaluation.p.every > 0
         scores = [s for s in (score(r, self._evaluated) for r in self.rows) if s is not None]
         self.best = max(scores) if scores else -np.inf
+        # eval.keep: the k best evaluated policies, in kept_dir (on a resume: those still there)
+        self.kept_dir = kept_dir
+        self.keep = (
+            0 if evaluation is None or save is None or kept_dir is None else evaluation.p.keep
+        )
+        scored = [(score(r, self._evaluated), kept_name(r)) for r in self.rows] if self.keep else []
+        kept = [(s, n) for s, n in scored if s is not None and (kept_dir / n).is_file()]
+        self.kept = _ranked(kept)[: self.keep]
         self.good_state = copy.deepcopy(trainer.state_dict())  # a snapshot, not live tensors
         self._started = time.perf_counter()
 
@@ -134,8 +157,18 @@ class Runner:
         if s is not None and s > self.best:
             self.best = s
             self.save("best.pt", self.good_state)
+        if self.keep and s is not None:
+            self._keep(s, kept_name(row))
         if row["kind"] != "guided" and self.trainer.iteration % self.checkpoint_every == 0:
             self.save("last.pt", self.good_state)
+
+    def _keep(self, s: float, name: str) -> None:
+        ranked = _ranked([*self.kept, (s, name)])
+        self.kept, dropped = ranked[: self.keep], ranked[self.keep :]
+        if (s, name) in self.kept:
+            self.save(name, self.good_state)
+        for _, old in dropped:
+            (self.kept_dir / old).unlink(missing_ok=True)
 
     def learn(self, progress: Callable[[dict], None] = lambda row: None) -> list[dict]:
         """Every remaining plan step; ``last.pt`` holds the last finished one however the loop

@@ -127,7 +127,17 @@ def run(cfg: DictConfig) -> None:
     params = eval_params(cfg)
     evaluation = PeriodicEvaluation(plain, params) if params.every > 0 else None
     wall = rows[-1]["wall_s"] if rows else 0.0
-    runner = Runner(trainer, steps, out, save, int(t.checkpoint_every), evaluation, rows, wall)
+    runner = Runner(
+        trainer,
+        steps,
+        out,
+        save,
+        int(t.checkpoint_every),
+        evaluation,
+        rows,
+        wall,
+        kept_dir=ckpt,
+    )
     tty = sys.stderr.isatty()
     columns = [
         TextColumn("{task.description}"),
