@@ -14,8 +14,8 @@ policy is chosen among the best ``train.eval.keep`` periodic evaluations' checkp
 (``experiment=walk``: 4) by the same scenario under another seed (1000 + ``--seed``): fewest
 falls, then the lowest worst settled forward RMS; without kept checkpoints, ``best.pt``.
 ``--teacher`` names the controller option (``conf/controller``) that records the reference data
-and is the baseline (default ``trot``). Writes ``<out>/learning.png``, ``<out>/results.json`` and
-``<out>/results.md``; prints one JSON line.
+and is the baseline (default ``trot_omni``, the shipped policy's teacher). Writes
+``<out>/learning.png``, ``<out>/results.json`` and ``<out>/results.md``; prints one JSON line.
 """
 
 from __future__ import annotations
@@ -168,7 +168,9 @@ def main() -> None:
         "--reuse", action="store_true", help="keep runs and evaluations already in --out"
     )
     parser.add_argument(
-        "--teacher", default="trot", help="the controller option of the reference data and baseline"
+        "--teacher",
+        default="trot_omni",
+        help="the controller option of the reference data and baseline",
     )
     parser.add_argument(
         "--experiment", default="walk", help="the train experiment (walk, or walk_omni: + turns)"

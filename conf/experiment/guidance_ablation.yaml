@@ -5,7 +5,8 @@
 # the paper's randomisation), 2 M environment steps in all for each, gcpo's teacher steps (the
 # DART reference data) included: gcpo runs its Alg. 1 schedule, cppo and ppo an aCPPO phase of
 # 10 x 96 k steps and the same hCPPO phase. Learning is read from the periodic deterministic
-# evaluations (eval_* in metrics.csv); each policy is the run's best.pt (its best evaluation).
+# evaluations (eval_* in metrics.csv); each policy is the run's best.pt (its best evaluation);
+# the teacher is controller=trot_omni, as in the learning benchmark.
 #   gcpo train experiment=guidance_ablation algo=gcpo      # one run
 #   gcpo reproduce guidance_ablation                       # all of it, with figures and report
 #   python benchmarks/slow/learning.py                     # the same runs + rsl_rl's PPO
@@ -21,7 +22,8 @@ reproduce:
   threshold: 0.15            # worst settled forward RMS [m/s] over 0.25/0.5/0.8 m/s, no fall
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
-    reference: [gen-reference, gen_reference.name=auto, "actuator.path={actuator:weights}"]
+    reference: [gen-reference, gen_reference.name=auto, controller=trot_omni,
+                "actuator.path={actuator:weights}"]
     gcpo: [train, experiment=guidance_ablation, algo=gcpo, "actuator.path={actuator:weights}",
            "train.reference={reference:dataset}"]
     cppo: [train, experiment=guidance_ablation, algo=cppo, "actuator.path={actuator:weights}",

@@ -2,7 +2,7 @@
 # The learning benchmark (benchmarks/slow/learning.py, `nox -s learning`): forward walking at
 # 0-0.8 m/s (task=walk: a new command every 2.5 s of 10 s episodes) on the actuator network with
 # the paper's randomisation, within 2 M environment steps in all, the teacher's included.
-#   gcpo gen-reference                               # DART data on the network (~200 k steps)
+#   gcpo gen-reference controller=trot_omni          # DART data on the network (~200 k steps)
 #   gcpo train experiment=walk algo=gcpo             # Alg. 1: guided updates, aCPPO, hCPPO
 #   gcpo train experiment=walk algo=ppo algo.schedule.c_max=96000  # ppo/cppo: the same 2 M
 #                                                    # budget without a teacher (benchmark sizes it)
@@ -13,7 +13,9 @@ train:
   num_envs: 64
   workers: 2
   n_steps: 100              # 6,400 samples per policy iteration; episodes span iterations
-  eval: {every: 10, keep: 4}  # the 4 best evaluated policies, for the benchmark to choose from
+  # every 10 iterations, each command after 2 s of standing (as in scenario=tracking); the 4
+  # best evaluated policies kept, for the benchmark to choose from
+  eval: {every: 10, keep: 4, stand_s: 2.0}
 algo:
   lr: 1.0e-4
   ppo: {lr_schedule: fixed, target_kl: 0.01}
