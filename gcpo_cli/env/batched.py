@@ -17,6 +17,7 @@ from gcpo_cli.env import constraints as C
 from gcpo_cli.env import rewards as R
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, REWARD_NAMES, RHO_NAMES, EnvConfig
 from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
+from gcpo_cli.env.protocol import StepRecord, step_info
 from gcpo_cli.env.randomize import EpisodeDraw, StepNoise, draw_command, draw_episode
 from gcpo_cli.env.support import distance_to_support, zmp_cart_table
 from gcpo_cli.rotations import euler_to_quat, matrix_to_euler, to_body
@@ -233,20 +234,21 @@ class BatchedANYmalEnv(VectorEnv):
                 self.command[i] = draw_command(cfg, self._rngs[i])
         clean = self._observation()
         obs = (clean if obs_noise is None else clean + obs_noise).astype(np.float32)
-        infos: dict[str, Any] = {
-            "costs": costs,
-            "reward_terms": terms,
-            "eta": eta,
-            "termination_cause": causes,
-            "torque": self.torque.copy(),
-            "joint_target": self._filtered.copy(),  # what the actuator was asked to track
-            "base_twist": clean[:, [4, 5, 9]],  # true forward, lateral velocity and yaw rate
-            "command": command_now,  # the command base_twist answers (before a reset)
-            "contacts": s.foot_force > cfg.contact_threshold,
-            "joint_position": s.q.copy(),  # true joint state, for evaluation traces
-            "joint_velocity": s.qd.copy(),
-            "joint_acceleration": qdd,  # the one the constraints checked
-        }
+        infos = step_info(
+            StepRecord(
+                state=s,
+                observation=clean,
+                command=command_now,
+                joint_target=self._filtered,
+                torque=self.torque,
+                joint_acceleration=qdd,
+                contact_threshold=cfg.contact_threshold,
+                reward_terms=terms,
+                costs=costs,
+                eta=eta,
+                termination_cause=causes,
+            )
+        )
         done = terminated | truncated
         if self.autoreset and done.any():
             ids = np.flatnonzero(done)

@@ -2,8 +2,9 @@
 
 Every worker runs a :class:`BatchedANYmalEnv` over its share of the instances, so the per-step
 work inside a worker stays batched and the processes use every core. Actions and results travel
-through one shared-memory table (a row per instance), so a step costs each worker a few bytes
-on its pipe instead of pickling arrays; only termination causes (strings) go through the pipe.
+through one shared-memory table (a row per instance, its columns laid out from the step schema
+of :mod:`gcpo_cli.env.protocol`), so a step costs each worker a few bytes on its pipe instead of
+pickling arrays; only the text fields (termination causes) go through the pipe.
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from gcpo_cli.env.batched import action_space, observation_space
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, EnvConfig
-from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
+from gcpo_cli.env.layout import ACTION_DIM
+from gcpo_cli.env.protocol import FINAL, INFO, STEP, Field, reward_term_names
 from gcpo_cli.errors import RunFailure
 
 _LIVENESS_S = 1.0  # while waiting on a worker, check this often that it is still alive
@@ -31,45 +33,19 @@ class WorkerError(RunFailure):
     """A worker process died or its simulator raised: the step it was part of is lost."""
 
 
-# Columns of the shared result table, in order; "terms" has one column per reward term.
-_FIXED = [
-    ("obs", OBS_DIM),
-    ("reward", 1),
-    ("terminated", 1),
-    ("truncated", 1),
-    ("costs", len(KAPPA_NAMES)),
-    ("eta", len(ETA_NAMES)),
-    ("final_obs", OBS_DIM),
-    ("_final_obs", 1),
-    ("torque", ACTION_DIM),
-    ("joint_target", ACTION_DIM),
-    ("base_twist", 3),
-    ("command", 3),
-    ("contacts", 4),
-    ("joint_position", ACTION_DIM),
-    ("joint_velocity", ACTION_DIM),
-    ("joint_acceleration", ACTION_DIM),
-]
+_TABLE = tuple(f for f in (*STEP, *FINAL, *INFO) if f.dtype is not object)  # numbers
+_TEXT = tuple(f for f in INFO if f.dtype is object)  # strings: by pipe, the non-empty ones
 
 
-def _columns(term_names: list[str]) -> dict[str, slice]:
+def _columns(term_names: list[str]) -> tuple[dict[str, slice], int]:
+    """Where each numeric field sits in a row of the shared table (a column per reward term),
+    and the row's width."""
     out, start = {}, 0
-    for name, size in [*_FIXED, ("terms", len(term_names))]:
-        out[name] = slice(start, start + size)
+    for f in _TABLE:
+        size = len(term_names) if f.dtype is dict else f.width
+        out[f.name] = slice(start, start + size)
         start += size
-    return out
-
-
-def reward_term_names(cfg: EnvConfig) -> list[str]:
-    """The keys of ``info['reward_terms']`` for this config, in a fixed order."""
-    from gcpo_cli.env.config import REWARD_NAMES, RHO_NAMES
-
-    names = list(REWARD_NAMES)
-    if cfg.constraints.rho_enabled:
-        names += [f"rho_{n}" for n in RHO_NAMES]
-    if cfg.constraints.recovery_enabled:
-        names.append("recovery")
-    return names
+    return out, start
 
 
 class _Shard:
@@ -80,66 +56,59 @@ class _Shard:
     ) -> None:
         from gcpo_cli.env.batched import BatchedANYmalEnv
 
+        self.rows = rows
         self.names = reward_term_names(cfg)
-        self.cols = _columns(self.names)
+        self.cols, _ = _columns(self.names)
         self.actions, self.table = actions[rows], table[rows]
         self.env = BatchedANYmalEnv(
             cfg, rows.stop - rows.start, env_offset=rows.start, total_envs=total
         )
 
-    def step(self) -> dict[int, str]:
-        """Step, write the results, and return the termination causes by row."""
-        t, c = self.table, self.cols
-        obs, reward, term, trunc, info = self.env.step(self.actions)
-        t[:, c["obs"]] = obs
-        t[:, c["reward"]] = reward[:, None]
-        t[:, c["terminated"]] = term[:, None]
-        t[:, c["truncated"]] = trunc[:, None]
-        t[:, c["costs"]] = info["costs"]
-        t[:, c["eta"]] = info["eta"]
-        t[:, c["torque"]] = info["torque"]
-        t[:, c["joint_target"]] = info["joint_target"]
-        t[:, c["contacts"]] = info["contacts"]
-        for key in (
-            "base_twist",
-            "command",
-            "joint_position",
-            "joint_velocity",
-            "joint_acceleration",
-        ):
-            t[:, c[key]] = info[key]
-        t[:, c["terms"]] = np.stack([info["reward_terms"][n] for n in self.names], 1)
-        done = info.get("_final_obs")
-        t[:, c["_final_obs"]] = 0.0 if done is None else done[:, None]
-        if done is not None:
-            t[:, c["final_obs"]] = info["final_obs"]
-        return {int(i): info["termination_cause"][i] for i in np.flatnonzero(term)}
+    def step(self) -> dict[str, dict[int, str]]:
+        """Step, write the numbers into the table, and return the text fields' non-empty
+        entries by row."""
+        obs, reward, terminated, truncated, info = self.env.step(self.actions)
+        n = len(self.table)
+        returned = zip([f.name for f in STEP], (obs, reward, terminated, truncated), strict=True)
+        # no episode ended: final_obs is obs, as in the batched env's own rows that go on
+        values = {"final_obs": obs, "_final_obs": np.zeros(n, bool), **info, **dict(returned)}
+        for f in _TABLE:
+            value = values[f.name]
+            if f.dtype is dict:
+                value = np.stack([value[name] for name in self.names], 1)
+            self.table[:, self.cols[f.name]] = value.reshape(n, -1)
+        return {
+            f.name: {int(i): values[f.name][i] for i in np.flatnonzero(values[f.name] != "")}
+            for f in _TEXT
+        }
 
-    def reset(self, seed: int | None, command: np.ndarray | None, rows: slice) -> None:
-        options = None if command is None else {"command": command[rows]}
+    def reset(self, seed: int | None, command: np.ndarray | None) -> None:
+        options = None if command is None else {"command": command[self.rows]}
         self.table[:, self.cols["obs"]], _ = self.env.reset(seed=seed, options=options)
 
-    def push(self, env_ids: np.ndarray, force: np.ndarray, duration: np.ndarray, rows: slice):
-        mine = (env_ids >= rows.start) & (env_ids < rows.stop)
+    def push(self, env_ids: np.ndarray, force: np.ndarray, duration: np.ndarray) -> None:
+        start, stop = self.rows.start, self.rows.stop
+        mine = (env_ids >= start) & (env_ids < stop)
         if mine.any():
-            self.env.push(env_ids[mine] - rows.start, force[mine], duration[mine])
+            self.env.push(env_ids[mine] - start, force[mine], duration[mine])
 
     def close(self) -> None:
         self.env.close()
         del self.actions, self.table
 
 
-def _serve(shard: _Shard, command: str, payload: Any, rows: slice) -> Any:
+def _serve(shard: _Shard, command: str, payload: Any) -> Any:
+    """One command on one shard: a worker's and the parent's own share alike."""
     if command == "step":
         return shard.step()
     if command == "reset":
-        return shard.reset(*payload, rows)
+        return shard.reset(*payload)
     if command == "curriculum":
         return shard.env.set_curriculum(*payload)
     if command == "command":
-        return shard.env.set_command(payload[rows])
+        return shard.env.set_command(payload[shard.rows])
     if command == "push":
-        return shard.push(*payload, rows)
+        return shard.push(*payload)
     raise ValueError(f"unknown worker command '{command}'")
 
 
@@ -147,7 +116,7 @@ def _worker(conn: Connection, plain_cfg: dict, rows: slice, total: int, shm_name
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle (it saves)
     cfg = EnvConfig.from_config(plain_cfg)
-    width = _columns(reward_term_names(cfg))["terms"].stop
+    _, width = _columns(reward_term_names(cfg))
     act_shm, res_shm = SharedMemory(shm_names[0]), SharedMemory(shm_names[1])
     shard = _Shard(
         cfg,
@@ -162,7 +131,7 @@ def _worker(conn: Connection, plain_cfg: dict, rows: slice, total: int, shm_name
             if command == "close":
                 break
             try:
-                conn.send(("ok", _serve(shard, command, payload, rows)))
+                conn.send(("ok", _serve(shard, command, payload)))
             except Exception as exc:  # the simulator raised: report it, then stop this worker
                 conn.send(("error", f"{type(exc).__name__}: {exc}"))
                 break
@@ -196,8 +165,7 @@ class ProcessVectorEnv(VectorEnv):
         )
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
         self._term_names = reward_term_names(cfg)
-        self._cols = _columns(self._term_names)
-        width = self._cols["terms"].stop
+        self._cols, width = _columns(self._term_names)
         self._act_shm = SharedMemory(create=True, size=num_envs * ACTION_DIM * 8)
         self._res_shm = SharedMemory(create=True, size=num_envs * width * 8)
         self._actions = np.ndarray((num_envs, ACTION_DIM), np.float64, self._act_shm.buf)
@@ -227,18 +195,7 @@ class ProcessVectorEnv(VectorEnv):
                 conn.send((command, payload))
             except (BrokenPipeError, ConnectionError, OSError):  # died since the last reply
                 self._died(w, command)
-        if command == "step":
-            results = [self._local.step()]
-        elif command == "reset":
-            results = [self._local.reset(*payload, slice(0, self._local.env.num_envs))]
-        elif command == "curriculum":
-            results = [self._local.env.set_curriculum(*payload)]
-        elif command == "command":
-            results = [self._local.env.set_command(payload[: self._local.env.num_envs])]
-        elif command == "push":
-            results = [self._local.push(*payload, slice(0, self._local.env.num_envs))]
-        else:
-            results = []
+        results = [_serve(self._local, command, payload)]
         for w, conn in enumerate(self._conns):
             results.append(self._receive(w, conn, command))
         return results
@@ -278,35 +235,24 @@ class ProcessVectorEnv(VectorEnv):
     def step(self, actions: np.ndarray):
         self._actions[:] = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, ACTION_DIM)
         per_worker = self._call("step")
-        t, c = self._table.copy(), self._cols
-        causes = np.full(self.num_envs, "", dtype=object)
-        for offset, found in zip(self._offsets, per_worker, strict=True):
-            for i, cause in found.items():
-                causes[offset + i] = cause
-        info: dict[str, Any] = {
-            "costs": t[:, c["costs"]],
-            "reward_terms": {n: t[:, c["terms"].start + k] for k, n in enumerate(self._term_names)},
-            "eta": t[:, c["eta"]].astype(bool),
-            "termination_cause": causes,
-            "torque": t[:, c["torque"]],
-            "joint_target": t[:, c["joint_target"]],
-            "base_twist": t[:, c["base_twist"]],
-            "command": t[:, c["command"]],
-            "contacts": t[:, c["contacts"]].astype(bool),
-            "joint_position": t[:, c["joint_position"]],
-            "joint_velocity": t[:, c["joint_velocity"]],
-            "joint_acceleration": t[:, c["joint_acceleration"]],
-        }
-        done = t[:, c["_final_obs"].start].astype(bool)
-        if done.any():
-            info["final_obs"], info["_final_obs"] = t[:, c["final_obs"]].astype(np.float32), done
-        return (
-            t[:, c["obs"]].astype(np.float32),
-            t[:, c["reward"].start].astype(np.float32),
-            t[:, c["terminated"].start].astype(bool),
-            t[:, c["truncated"].start].astype(bool),
-            info,
-        )
+        t = self._table.copy()
+        values = {f.name: self._read(t, f) for f in _TABLE}
+        for f in _TEXT:
+            values[f.name] = np.full(self.num_envs, "", dtype=object)
+            for offset, found in zip(self._offsets, per_worker, strict=True):
+                for i, text in found[f.name].items():
+                    values[f.name][offset + i] = text
+        info: dict[str, Any] = {f.name: values[f.name] for f in INFO}
+        if values["_final_obs"].any():
+            info.update({f.name: values[f.name] for f in FINAL})
+        return (*(values[f.name] for f in STEP), info)
+
+    def _read(self, t: np.ndarray, f: Field) -> Any:
+        """Field ``f`` of every instance from (a copy of) the shared table."""
+        cols = self._cols[f.name]
+        if f.dtype is dict:
+            return {name: t[:, cols.start + k] for k, name in enumerate(self._term_names)}
+        return t[:, cols].reshape(self.num_envs, *f.shape).astype(f.dtype, copy=False)
 
     def set_curriculum(self, noise_scale: float | None = None, reward_scale: float | None = None):
         self._call("curriculum", (noise_scale, reward_scale))

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from gcpo_cli.env.config import KAPPA_NAMES
+from gcpo_cli.env.protocol import KAPPA_NAMES
 from gcpo_cli.errors import require
 from gcpo_cli.reference.dataset import load_dataset
 from gcpo_cli.rl.algorithm import AlgParams

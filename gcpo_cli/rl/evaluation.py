@@ -21,8 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES
-from gcpo_cli.env.layout import obs_slices
+from gcpo_cli.env.protocol import ETA_NAMES, KAPPA_NAMES, obs_slices
 from gcpo_cli.env.violations import kappa_rates
 from gcpo_cli.errors import require
 

@@ -22,8 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES
-from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM, obs_names
+from gcpo_cli.env.protocol import ACTION_DIM, ETA_NAMES, KAPPA_NAMES, OBS_DIM, obs_names
 from gcpo_cli.env.violations import kappa_rates, kappa_violated
 from gcpo_cli.errors import require
 from gcpo_cli.rl.finite import require_finite
@@ -92,6 +91,10 @@ class Exploration:
 
 
 class Trainer:
+    """Trains on ``env``, any vector env of :mod:`gcpo_cli.env.protocol`: a rollout reads its
+    ``info`` costs, eta, reward_terms, base_twist, command and final_obs, and sets the
+    curriculum through ``set_curriculum``."""
+
     def __init__(
         self,
         env,
