@@ -15,7 +15,7 @@ import platform
 from pathlib import Path
 
 from gcpo_cli.config import compose
-from gcpo_cli.env.reward_table import per_term
+from gcpo_cli.evaluate.reward_table import per_term
 from gcpo_cli.stage import resolved
 
 COMMANDS = (0.25, 0.5, 0.8)

@@ -15,7 +15,7 @@ fit_actuator:
   name: anydrive              # data/actuator/<name>.parquet, .pt, .torchscript.pt, .json; auto: anydrive-<digest>
   logs: null                  # a real drive log (CSV or parquet, format in README) instead of collecting
   log_rate_hz: null           # its sample rate; null: read from time_s
-  collect:                    # gcpo_cli/actuator/collect.py, fields of CollectParams
+  collect:                    # gcpo_cli/stages/drive_data.py, fields of CollectParams
     num_envs: 4
     hang_s: 15.0              # base held in the air, joints excited by random steps and chirps
     stand_s: 15.0             # on the ground, the same excitation scaled by stand_scale

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from gcpo_cli.config import compose
-from gcpo_cli.env.reward_table import per_term
+from gcpo_cli.evaluate.reward_table import per_term
 from gcpo_cli.stage import resolved
 
 

@@ -10,55 +10,19 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 
 from gcpo_cli.actuator.analytic import IdealPD, SeaDrive, SeaParams
-from gcpo_cli.errors import GcpoError, require
+from gcpo_cli.actuator.checks import check
+from gcpo_cli.errors import require
 from gcpo_cli.robot.description import RobotDescription
-
-TYPES = ("pd", "sea", "net")
-
-
-def check(act: Mapping) -> None:
-    """Config errors before anything runs, the missing-network case included."""
-    kind = act.get("type")
-    require(kind in TYPES, "actuator.type", kind, f"one of {list(TYPES)}")
-    if kind == "sea":
-        try:
-            p = SeaParams.from_config(act)
-        except TypeError as err:
-            raise GcpoError(f"actuator: {err}") from None
-        require(p.delay_steps >= 0, "actuator.delay_steps", p.delay_steps, "an integer >= 0")
-        require(p.bandwidth_hz > 0, "actuator.bandwidth_hz", p.bandwidth_hz, "> 0 Hz")
-        require(
-            0 < p.full_torque_speed < p.max_speed,
-            "actuator.full_torque_speed",
-            p.full_torque_speed,
-            f"in (0, max_speed={p.max_speed}) rad/s",
-        )
-        ff = act.get("feedforward_gravity", 0.0)
-        ok = isinstance(ff, int | float) and 0.0 <= ff <= 2.0
-        require(ok, "actuator.feedforward_gravity", ff, "a share in [0, 2]")
-    scale = act.get("position_gain_scale")
-    if scale is not None:
-        ok = len(scale) == 12 and all(0 < float(v) <= 10 for v in scale)
-        require(ok, "actuator.position_gain_scale", scale, "12 factors in (0, 10], one per joint")
-    if kind == "net" and not Path(str(act.get("path"))).is_file():
-        stem = Path(str(act.get("path"))).stem
-        raise GcpoError(
-            f"actuator.path: no actuator network at '{act.get('path')}'; fit one with "
-            f"'gcpo fit-actuator fit_actuator.name={stem}' (writes data/actuator/{stem}.pt)"
-        )
+from gcpo_cli.robot.kinematics import Geometry, foot_jacobians
 
 
 def stance_gravity_torque(robot: RobotDescription) -> np.ndarray:
     """Joint torques (12,) that hold the robot's weight, shared by four feet, at the nominal
     pose: -J^T F per leg with F = m g / 4 upwards (base level)."""
-    from gcpo_cli.control.ik import foot_jacobians
-    from gcpo_cli.robot.kinematics import Geometry
-
     jac = foot_jacobians(Geometry.of([robot]), robot.nominal_q[None])[0]  # (4, 3, 3)
     force = np.array([0.0, 0.0, robot.total_mass * 9.81 / 4])
     return -np.einsum("lcj,c->lj", jac, force).reshape(12)

@@ -15,6 +15,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from gcpo_cli.actuator.checks import check
 from gcpo_cli.errors import GcpoError
 from gcpo_cli.runs import atomic_write
 
@@ -79,8 +80,6 @@ def save(net: ActuatorNet, path: Path, spacing: int, meta: dict) -> Path:
 
 def load(path: str | Path) -> tuple[ActuatorNet, int, dict]:
     """The network, its history spacing and its metadata; a clear error for a missing file."""
-    from gcpo_cli.actuator.factory import check
-
     path = Path(path)
     check({"type": "net", "path": str(path)})
     payload = torch.load(path, weights_only=True, map_location="cpu")

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from gcpo_cli.actuator.factory import check as check_actuator
+from gcpo_cli.actuator.checks import check as check_actuator
 from gcpo_cli.env.layout import OBS_BLOCKS
 from gcpo_cli.errors import require
 from gcpo_cli.robot import RobotDescription

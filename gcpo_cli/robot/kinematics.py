@@ -1,4 +1,5 @@
-"""Batched leg kinematics from the description: feet, link centres of mass, their velocities.
+"""Batched leg kinematics from the description: feet, link centres of mass, their velocities,
+the feet's Jacobians.
 
 Every quantity is in the base frame and relative to the base (add the base pose and twist for
 world values). Batched over instances and legs at once, so reading a robot's feet and centre of
@@ -131,3 +132,18 @@ def legs(g: Geometry, q: np.ndarray, qd: np.ndarray | None = None) -> LegState:
     link_vel = cross(s_k, coms) - t_k
     com_vel = np.einsum("nlk,nlkx->nx", g.link_mass, link_vel) / total[:, None]
     return LegState(feet, feet_vel, com, com_vel)
+
+
+def foot_jacobians(g: Geometry, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:
+    """d(foot position)/d(joint angle) per leg, (N, 4, 3 coords, 3 joints), central differences.
+
+    Here, below the actuator models that need it (the drives' gravity feed-forward); the copy in
+    ``control/ik.py`` is to import this one."""
+    jac = np.empty((q.shape[0], 4, 3, 3))
+    for j in range(3):
+        step = np.zeros((4, 3))
+        step[:, j] = eps
+        plus = legs(g, q + step.reshape(12)).feet
+        minus = legs(g, q - step.reshape(12)).feet
+        jac[..., j] = (plus - minus) / (2 * eps)
+    return jac

@@ -19,7 +19,6 @@ from omegaconf import DictConfig
 from rich.console import Console
 from rich.table import Table
 
-from gcpo_cli.actuator.collect import CollectParams, collect
 from gcpo_cli.actuator.fit import TrainParams, fit, predict, rmse, samples, split_blocks
 from gcpo_cli.actuator.logs import read_log, write_log
 from gcpo_cli.actuator.network import save
@@ -38,6 +37,7 @@ from gcpo_cli.runs import (
     write_json,
 )
 from gcpo_cli.stage import resolved
+from gcpo_cli.stages.drive_data import CollectParams, collect
 
 
 def _collect_params(cfg: DictConfig) -> CollectParams:

@@ -1,5 +1,8 @@
 """Drive data from the simulated robot: the drive model under the motions a policy will ask of it.
 
+``gcpo fit-actuator``'s collection step. It lives beside that stage, not in ``actuator/``: it
+drives the environment, which is built on the actuator models (imports run one way).
+
 Three scenarios run one after another on ``num_envs`` robots, each logging at every control step
 the target sent to the drive, the joint position and velocity it saw, and the torque it gave:
 
@@ -23,6 +26,7 @@ from rich.progress import Progress
 
 from gcpo_cli.actuator.logs import SIGNALS, DriveSegment
 from gcpo_cli.control.trot import TrotController, TrotParams
+from gcpo_cli.env.batched import BatchedANYmalEnv
 from gcpo_cli.env.config import EnvConfig
 from gcpo_cli.env.layout import obs_slices
 
@@ -93,8 +97,6 @@ def collect(
     cfg: EnvConfig, p: CollectParams, seed: int, trot: TrotParams, progress: bool = False
 ) -> list[DriveSegment]:
     """Run the scenarios on the configured actuator and return the drive data, by segment."""
-    from gcpo_cli.env.batched import BatchedANYmalEnv
-
     n, dt = p.num_envs, cfg.control_dt
     rng = np.random.default_rng(seed)
     env = BatchedANYmalEnv(cfg, n)
