@@ -10,7 +10,7 @@ from gcpo_cli.config import compose
 from gcpo_cli.env.factory import env_config
 from gcpo_cli.env.randomize import StepNoise, draw_command, draw_episode
 from gcpo_cli.errors import ConfigError
-from gcpo_cli.robot.description import N_LINKS
+from gcpo_cli.robot.names import N_LINKS
 from tests.conftest import make_batch
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pybullet
 
 from gcpo_cli.robot import JOINT_NAMES, to_urdf
-from gcpo_cli.robot.description import N_LINKS
+from gcpo_cli.robot.names import N_LINKS
 from gcpo_cli.sim.pybullet_sim import PyBulletSim
 
 

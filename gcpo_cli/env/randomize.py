@@ -8,7 +8,8 @@ import numpy as np
 
 from gcpo_cli.env.config import EnvConfig
 from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
-from gcpo_cli.robot.description import N_LINKS, RobotDescription
+from gcpo_cli.robot.description import RobotDescription
+from gcpo_cli.robot.names import N_LINKS
 
 
 @dataclass

@@ -12,7 +12,6 @@ import json
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 from omegaconf import OmegaConf
@@ -20,23 +19,21 @@ from rich.console import Console
 
 from gcpo_cli.config import config_dir
 from gcpo_cli.errors import GcpoError
-from gcpo_cli.reproduce.plan import MARKER, Plan, finished, load, step_digest, substitute
+from gcpo_cli.reproduce.plan import (
+    MARKER,
+    Plan,
+    StepRun,
+    finished,
+    load,
+    step_digest,
+    substitute,
+)
 from gcpo_cli.reproduce.report import write_report
 from gcpo_cli.runs import write_json
 from gcpo_cli.stage import compose_checked
 
 # summary.json keys that name a file a later step reads (reuse needs them still on disk)
 _OUTPUT_KEYS = ("weights", "torchscript", "dataset")
-
-
-@dataclass
-class StepRun:
-    id: str
-    stage: str
-    run_dir: Path
-    overrides: list[str]
-    reused: bool
-    wall_s: float
 
 
 def plan_of(name: str) -> Plan:

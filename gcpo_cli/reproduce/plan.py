@@ -51,6 +51,18 @@ class Step:
 
 
 @dataclass
+class StepRun:
+    """A step as the driver ran it (or found it already run), for the report."""
+
+    id: str
+    stage: str
+    run_dir: Path
+    overrides: list[str]  # as run: references resolved
+    reused: bool
+    wall_s: float
+
+
+@dataclass
 class Plan:
     name: str
     about: str

@@ -11,16 +11,12 @@ from __future__ import annotations
 import json
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import pandas as pd
 
 from gcpo_cli.evaluate.report import markdown
-from gcpo_cli.reproduce.plan import Plan
+from gcpo_cli.reproduce.plan import Plan, StepRun
 from gcpo_cli.runs import atomic_write
-
-if TYPE_CHECKING:
-    from gcpo_cli.reproduce.driver import StepRun
 
 _TRAIN_FINAL = {
     "reward_mean": "reward/step",

@@ -17,15 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gcpo_cli.errors import require
-
-LEG_NAMES = ("LF", "RF", "LH", "RH")
-JOINT_KINDS = ("HAA", "HFE", "KFE")
-JOINT_NAMES = tuple(f"{leg}_{kind}" for leg in LEG_NAMES for kind in JOINT_KINDS)
-FOOT_NAMES = tuple(f"{leg}_FOOT" for leg in LEG_NAMES)
-LINK_KINDS = ("hip", "thigh", "shank")
-# Scale-factor order: the base, then hip, thigh, shank of LF, RF, LH, RH.
-LINK_NAMES = ("base",) + tuple(f"{leg}_{kind}" for leg in LEG_NAMES for kind in LINK_KINDS)
-N_LINKS = len(LINK_NAMES)
+from gcpo_cli.robot.kinematics import Geometry, legs
+from gcpo_cli.robot.names import LEG_NAMES, LINK_KINDS, N_LINKS
 
 # (x sign, y sign) that mirror the LF figures onto each leg.
 LEG_MIRROR = {"LF": (1.0, 1.0), "RF": (1.0, -1.0), "LH": (-1.0, 1.0), "RH": (-1.0, -1.0)}
@@ -145,8 +138,6 @@ class RobotDescription:
 
     def foot_positions(self, q: np.ndarray) -> np.ndarray:
         """Forward kinematics: feet in the base frame, (..., 4, 3) for q of shape (..., 12)."""
-        from gcpo_cli.robot.kinematics import Geometry, legs
-
         q = np.asarray(q, dtype=float)
         flat = q.reshape(-1, 12)
         geometry = Geometry.of([self]).subset(np.zeros(len(flat), dtype=int))

@@ -10,10 +10,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from gcpo_cli.robot.description import LEG_NAMES, LINK_KINDS, RobotDescription
+from gcpo_cli.robot.names import LEG_NAMES, LINK_KINDS
+
+if TYPE_CHECKING:  # the description imports this module for its own forward kinematics
+    from gcpo_cli.robot.description import RobotDescription
 
 _X = np.array([1.0, 0.0, 0.0])
 

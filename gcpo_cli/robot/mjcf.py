@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from gcpo_cli.robot.description import JOINT_KINDS, LEG_MIRROR, RobotDescription
+from gcpo_cli.robot.description import LEG_MIRROR, RobotDescription
+from gcpo_cli.robot.names import JOINT_KINDS
 
 _AXIS = {"HAA": "1 0 0", "HFE": "0 1 0", "KFE": "0 1 0"}
 LINK_FRICTION = 0.5  # PyBullet's default lateral friction of a URDF link without its own

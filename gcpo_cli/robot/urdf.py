@@ -6,7 +6,8 @@ import math
 
 import numpy as np
 
-from gcpo_cli.robot.description import JOINT_KINDS, LEG_MIRROR, RobotDescription
+from gcpo_cli.robot.description import LEG_MIRROR, RobotDescription
+from gcpo_cli.robot.names import JOINT_KINDS
 
 _AXIS = {"HAA": "1 0 0", "HFE": "0 1 0", "KFE": "0 1 0"}
 _CYL_ALONG_X = (0.0, math.pi / 2, 0.0)
