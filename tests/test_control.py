@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from gcpo_cli.control.ik import foot_jacobians, leg_ik
+from gcpo_cli.control.ik import leg_ik
 from gcpo_cli.env.layout import obs_slices
-from gcpo_cli.robot.kinematics import Geometry, legs
+from gcpo_cli.robot.kinematics import Geometry, foot_jacobians, legs
 from tests.conftest import make_batch, trot_batch
 
 

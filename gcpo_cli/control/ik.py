@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 
 from gcpo_cli.robot.description import RobotDescription
-from gcpo_cli.robot.kinematics import Geometry, legs
 
 
 def leg_ik(robot: RobotDescription, feet: np.ndarray) -> np.ndarray:
@@ -43,16 +42,3 @@ def leg_ik(robot: RobotDescription, feet: np.ndarray) -> np.ndarray:
         hfe = np.angle(k + np.exp(-1j * kfe) * f) - np.angle(target)
         q[:, i] = np.stack([haa, (hfe + np.pi) % (2 * np.pi) - np.pi, kfe], axis=1)
     return q.reshape(n, 12)
-
-
-def foot_jacobians(geometry: Geometry, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:
-    """d(foot position)/d(joint angle) per leg, (N, 4, 3 coords, 3 joints), central differences."""
-    n = q.shape[0]
-    jac = np.empty((n, 4, 3, 3))
-    for j in range(3):
-        step = np.zeros((4, 3))
-        step[:, j] = eps
-        plus = legs(geometry, q + step.reshape(12)).feet
-        minus = legs(geometry, q - step.reshape(12)).feet
-        jac[..., j] = (plus - minus) / (2 * eps)
-    return jac

@@ -40,11 +40,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from gcpo_cli.control.ik import foot_jacobians, leg_ik
+from gcpo_cli.control.ik import leg_ik
 from gcpo_cli.control.trot_params import TrotParams
 from gcpo_cli.env.layout import obs_slices
 from gcpo_cli.robot import RobotDescription
-from gcpo_cli.robot.kinematics import Geometry, legs
+from gcpo_cli.robot.kinematics import Geometry, foot_jacobians, legs
 
 if TYPE_CHECKING:
     from gcpo_cli.env.config import EnvConfig

@@ -140,9 +140,7 @@ def legs(g: Geometry, q: np.ndarray, qd: np.ndarray | None = None) -> LegState:
 
 def foot_jacobians(g: Geometry, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:
     """d(foot position)/d(joint angle) per leg, (N, 4, 3 coords, 3 joints), central differences.
-
-    Here, below the actuator models that need it (the drives' gravity feed-forward); the copy in
-    ``control/ik.py`` is to import this one."""
+    Here, below the actuator models (the drives' gravity feed-forward) and the trot controller."""
     jac = np.empty((q.shape[0], 4, 3, 3))
     for j in range(3):
         step = np.zeros((4, 3))
