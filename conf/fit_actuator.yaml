@@ -20,13 +20,13 @@ fit_actuator:
     hang_s: 15.0              # base held in the air, joints excited by random steps and chirps
     stand_s: 15.0             # on the ground, the same excitation scaled by stand_scale
     trot_s: 30.0              # the trot controller with random commands
-    hang_height: 0.3
-    step_amplitude: 0.5       # rad
+    hang_height: 0.3          # m the base is lifted for hanging
+    step_amplitude: 0.5       # rad, random step targets around the nominal pose
     chirp_amplitude: 0.3      # rad
-    chirp_hz: [0.5, 10.0]
-    piece_s: [0.1, 0.8]
-    stand_scale: 0.25
-    command_s: 2.0
+    chirp_hz: [0.5, 10.0]     # frequencies a chirp sweeps between
+    piece_s: [0.1, 0.8]       # s, durations of the steps and chirps
+    stand_scale: 0.25         # excitation while standing, share of the hanging amplitude
+    command_s: 2.0            # s, trot: a new random command this often
   network:
     hidden: [32, 32, 32]      # softsign MLP; three hidden layers as in Hwangbo et al.'s released code
     spacing: 3                # control steps between the history samples (t, t-3, t-6)

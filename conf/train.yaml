@@ -27,7 +27,11 @@ train:
     commands: [[0.25, 0.0, 0.0], [0.5, 0.0, 0.0], [0.8, 0.0, 0.0]]
     seconds: 5.0                    # per episode; the nominal robot, no noise, eta off
     settle_s: 2.0                   # the RMS counts from here, after the command
-    stand_s: 0.0                    # zero command this long first (a start from standing)
+    stand_s: 0.0                    # zero command this long first (a start from standing): the
+                                    # tracking scenario's commands follow 3 s of standing, and
+                                    # getting going from a standstill is a behaviour of its own
+                                    # (clones of data without such starts stood on, measured)
     envs_per_command: 2
-    seed: 12345                     # the same start states at every evaluation
-    keep: 0                         # the best this many evaluated policies kept (eval_<steps>.pt)
+    seed: 12345                     # the same start states at every evaluation of every run
+    keep: 0                         # the best this many evaluated policies kept (eval_<steps>.pt,
+                                    # rl/runner.py)

@@ -1,11 +1,18 @@
-"""Where the Hydra configs live, and composing them outside the CLI (tests, gymnasium.make)."""
+"""Where the Hydra configs live, composing them outside the CLI (tests, gymnasium.make), and
+the parameter dataclasses built from their groups."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import dataclasses
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TypeVar
 
 from omegaconf import DictConfig
+
+from gcpo_cli.errors import require
+
+T = TypeVar("T")
 
 
 def config_dir() -> Path:
@@ -48,3 +55,15 @@ def group_option(group: str, option: str) -> DictConfig:
     if GlobalHydra.instance().is_initialized():  # inside a Hydra job: its search path is ours
         return hydra_compose(config_name="base", overrides=overrides)[group]
     return compose("base", overrides)[group]
+
+
+def from_group(cls: type[T], group: Mapping, key: str) -> T:
+    """The dataclass ``cls`` from the config group at ``key``, one field per key. Such dataclasses
+    have no defaults (the YAML is the one source of them), so a key missing from the group, or
+    one the dataclass does not know, is a config error naming the key."""
+    names = [f.name for f in dataclasses.fields(cls)]  # type: ignore[arg-type]
+    unknown = sorted(set(group) - set(names))
+    require(not unknown, f"{key}.{unknown[0] if unknown else ''}", None, f"a key among {names}")
+    missing = [n for n in names if n not in group]
+    require(not missing, f"{key}.{missing[0] if missing else ''}", None, "a value (no default)")
+    return cls(**{n: group[n] for n in names})

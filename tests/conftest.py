@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Sequence
+
 import numpy as np
 import pytest
+from omegaconf import OmegaConf
 
 from gcpo_cli.config import compose
 from gcpo_cli.env.batched import BatchedANYmalEnv
@@ -13,6 +17,34 @@ from gcpo_cli.env.factory import env_config
 @pytest.fixture(scope="session")
 def default_cfg():
     return env_config(compose("env_info"))
+
+
+def configured(cls, stage: str, key: str, overrides: Sequence[str] = (), **changes):
+    """``cls`` built from the composed config's ``key``, with a test's own ``changes``: the YAML
+    is the one source of defaults, so a test starts from the values the CLI uses."""
+    group = OmegaConf.select(compose(stage, list(overrides)), key)
+    return dataclasses.replace(cls(**OmegaConf.to_container(group, resolve=True)), **changes)
+
+
+def trot_params(option: str = "trot", **changes):
+    """The trot controller's parameters of ``conf/controller/<option>.yaml``."""
+    from gcpo_cli.control.trot import TrotParams
+
+    overrides = [f"controller={option}"]
+    return configured(TrotParams, "gen_reference", "controller", overrides, **changes)
+
+
+def actuator_config(option: str, **changes) -> dict:
+    """``conf/actuator/<option>.yaml`` as the environment gets it, with ``changes``."""
+    group = compose("env_info", [f"actuator={option}"]).actuator
+    return {**OmegaConf.to_container(group, resolve=True), **changes}
+
+
+def sea_params(**changes):
+    """The analytic drive of ``conf/actuator/sea.yaml``."""
+    from gcpo_cli.actuator.analytic import SeaParams
+
+    return dataclasses.replace(SeaParams.from_config(actuator_config("sea")), **changes)
 
 
 def make_batch(n: int = 1, overrides: tuple[str, ...] = (), **kwargs) -> BatchedANYmalEnv:
@@ -36,7 +68,8 @@ def trot_batch(forward: float) -> tuple[BatchedANYmalEnv, object, np.ndarray]:
     )
     env = make_batch(1, command, autoreset=False)
     obs, _ = env.reset(seed=0)
-    return env, TrotController(env.cfg.robot, 1, env.cfg.control_dt, env.cfg.kp), obs
+    trot = TrotController(env.cfg.robot, 1, env.cfg.control_dt, env.cfg.kp, trot_params())
+    return env, trot, obs
 
 
 def default_sigint() -> None:

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
-from conftest import make_batch
+from conftest import configured, make_batch, sea_params
 
 from gcpo_cli.actuator.analytic import SeaDrive, SeaParams
 from gcpo_cli.actuator.fit import TrainParams, fit, predict, rmse, samples, split_blocks
@@ -27,7 +27,7 @@ def drive(params: SeaParams, target, q, qd, steps: int) -> np.ndarray:
 
 
 def test_sea_steady_state_is_the_pd_law_inside_the_limits(rng):
-    p = SeaParams()
+    p = sea_params()
     q = rng.uniform(-0.5, 0.5, (3, 12))
     target = q + rng.uniform(-0.5, 0.5, (3, 12))  # |kp e| <= 24 Nm, inside 40 Nm
     tau = drive(p, target, q, np.zeros((3, 12)), 400)
@@ -35,7 +35,7 @@ def test_sea_steady_state_is_the_pd_law_inside_the_limits(rng):
 
 
 def test_sea_delays_the_target_and_lags_the_torque():
-    p = SeaParams()
+    p = sea_params()
     sea = SeaDrive(p, 1)
     q = np.zeros((1, 12))
     sea.reset(np.arange(1), q)
@@ -46,7 +46,7 @@ def test_sea_delays_the_target_and_lags_the_torque():
 
 
 def test_sea_saturates_at_the_speed_dependent_limit():
-    p = SeaParams(coulomb_friction=0.0, viscous_friction=0.0)
+    p = sea_params(coulomb_friction=0.0, viscous_friction=0.0)
     q = np.zeros((1, 12))
     for speed in (0.0, 5.0, 9.0, 11.0, 13.0):
         qd = np.full((1, 12), speed)
@@ -57,7 +57,7 @@ def test_sea_saturates_at_the_speed_dependent_limit():
     tau = drive(p, q - 3.0, q, np.full((1, 12), 11.0), 200)
     np.testing.assert_allclose(tau, -p.peak_torque, atol=1e-9)
     # friction takes its share of what reaches the joint
-    f = SeaParams()
+    f = sea_params()
     tau = drive(f, q + 3.0, q, np.full((1, 12), 9.0), 200)
     expected = (
         f.peak_torque * (f.max_speed - 9.0) / 4.5 - f.coulomb_friction - f.viscous_friction * 9
@@ -90,7 +90,15 @@ def test_fit_drives_validation_error_down_on_a_known_law(rng):
         rows.y[~val],
         rows.x[val],
         rows.y[val],
-        TrainParams(epochs=30, batch_size=1024, lr=3e-3, patience=5),
+        configured(
+            TrainParams,
+            "fit_actuator",
+            "fit_actuator.train",
+            epochs=30,
+            batch_size=1024,
+            lr=3e-3,
+            patience=5,
+        ),
         seed=0,
     )
     spread = rows.y[val].std()

@@ -8,10 +8,10 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
-from conftest import make_batch
+from conftest import actuator_config, make_batch, sea_params
 from test_cli import gcpo, run_dirs
 
-from gcpo_cli.actuator.analytic import SeaDrive, SeaParams
+from gcpo_cli.actuator.analytic import SeaDrive
 from gcpo_cli.actuator.factory import make_actuator, stance_gravity_torque
 from gcpo_cli.compare.gait import gait_summary
 from gcpo_cli.compare.task import ForwardSprint, forward_reward, state_names
@@ -97,11 +97,12 @@ def _settled_torque(drive, qd: float = 0.0) -> np.ndarray:
 
 def test_drive_feedforward_and_damping_variants():
     robot = make_batch(1).cfg.robot
-    with_ff = _settled_torque(make_actuator({"type": "sea", "feedforward_gravity": 0.5}, 1, robot))
-    plain = _settled_torque(make_actuator({"type": "sea"}, 1, robot))
+    fed = actuator_config("sea", feedforward_gravity=0.5)
+    with_ff = _settled_torque(make_actuator(fed, 1, robot))
+    plain = _settled_torque(make_actuator(actuator_config("sea"), 1, robot))
     np.testing.assert_allclose(with_ff - plain, 0.5 * stance_gravity_torque(robot)[None], atol=1e-6)
-    damped = _settled_torque(SeaDrive(SeaParams(kd=4.0), 1), qd=0.5)
-    moving = _settled_torque(SeaDrive(SeaParams(kd=1.0), 1), qd=0.5)
+    damped = _settled_torque(SeaDrive(sea_params(kd=4.0), 1), qd=0.5)
+    moving = _settled_torque(SeaDrive(sea_params(kd=1.0), 1), qd=0.5)
     np.testing.assert_allclose(damped - moving, -3.0 * 0.5, atol=1e-6)  # -(4 - 1) qd
 
 

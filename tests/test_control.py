@@ -7,7 +7,7 @@ import numpy as np
 from gcpo_cli.control.ik import leg_ik
 from gcpo_cli.env.layout import obs_slices
 from gcpo_cli.robot.kinematics import Geometry, foot_jacobians, legs
-from tests.conftest import make_batch, trot_batch
+from tests.conftest import make_batch, trot_batch, trot_params
 
 
 def test_ik_round_trips_forward_kinematics(default_cfg, rng):
@@ -49,9 +49,9 @@ def test_trot_in_place_keeps_two_feet_down():
 
 
 def _trot_with(cfg, **params):
-    from gcpo_cli.control.trot import TrotController, TrotParams
+    from gcpo_cli.control.trot import TrotController
 
-    return TrotController(cfg.robot, 2, cfg.control_dt, 48.0, TrotParams(**params))
+    return TrotController(cfg.robot, 2, cfg.control_dt, 48.0, trot_params(**params))
 
 
 def test_stance_forces_sum_to_the_lateral_force_and_the_yaw_moment(default_cfg):
@@ -83,7 +83,9 @@ def test_omnidirectional_trot_turns_in_place_and_walks_sideways_on_the_drive_mod
     command = np.array([[0.0, 0.0, 0.5], [0.0, 0.5, 0.0]])
     obs, _ = env.reset(seed=0, options={"command": command})
     dt = env.cfg.control_dt
-    trot = TrotController(env.cfg.robot, 2, dt, env_config(cfg).kp, TrotParams(**cfg.controller))
+    trot = TrotController(
+        env.cfg.robot, 2, dt, env_config(cfg).kp, TrotParams.from_config(cfg.controller)
+    )
     reached = []
     for t in range(int(3.0 / dt)):
         obs, _, terminated, _, _ = env.step(trot.act(obs))
@@ -112,7 +114,9 @@ def test_swing_feedforward_lets_the_drives_follow_the_swing_path():
     fixed = dict(fast={}, stance_gain=0.0, velocity_integral=0.0, raibert_gain=0.0)
     trots = [
         TrotController.for_env(
-            env.cfg, 1, TrotParams(**{**cfg.controller, **fixed, "swing_feedforward": share})
+            env.cfg,
+            1,
+            TrotParams.from_config({**cfg.controller, **fixed, "swing_feedforward": share}),
         )
         for share in (0.0, 1.0)
     ]
@@ -143,7 +147,7 @@ def test_omnidirectional_trot_targets_have_no_one_step_jumps_at_speed():
     overrides = ("actuator=sea", "task.max_episode_steps=5000", "constraints.eta.enabled=false")
     env = make_batch(1, overrides, autoreset=False)
     obs, _ = env.reset(seed=0, options={"command": np.array([[0.8, 0.0, 0.0]])})
-    trot = TrotController.for_env(env.cfg, 1, TrotParams(**cfg.controller))
+    trot = TrotController.for_env(env.cfg, 1, TrotParams.from_config(cfg.controller))
     actions = []
     for _ in range(int(2.5 / env.cfg.control_dt)):
         actions.append(trot.act(obs)[0])

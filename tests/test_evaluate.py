@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
+from conftest import actuator_config
 from test_cli import REPO, gcpo, run_dirs
 
 from gcpo_cli.config import compose
@@ -190,7 +191,7 @@ def test_weak_drive_halves_one_joints_gain():
 
     scale = np.ones(12)
     scale[2] = 0.5
-    for kind in ({"type": "pd", "kp": 80.0, "kd": 0.0}, {"type": "sea", "kp": 48.0, "kd": 0.0}):
+    for kind in (actuator_config("pd", kd=0.0), actuator_config("sea", kd=0.0)):
         weak = make_actuator({**kind, "position_gain_scale": scale.tolist()}, 1)
         full = make_actuator(kind, 1)
         q = np.zeros((1, 12))

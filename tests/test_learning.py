@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import pytest
 import torch
+from conftest import configured
 from test_cli import gcpo
 
 from gcpo_cli.rl.checkpoint import build_policy, load_checkpoint, policy_from_checkpoint
@@ -52,7 +53,10 @@ def clone(tmp_path_factory):
 
 
 def _walk(policy, plain: dict) -> dict:
-    p = EvalParams(every=1, commands=((0.5, 0.0, 0.0),), seconds=3.0, settle_s=1.0)
+    commands = ((0.5, 0.0, 0.0),)
+    p = configured(
+        EvalParams, "train", "train.eval", every=1, commands=commands, seconds=3.0, settle_s=1.0
+    )
     evaluation = PeriodicEvaluation(plain, p)
     try:
         return evaluation(policy)

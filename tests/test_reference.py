@@ -13,7 +13,7 @@ from gcpo_cli.errors import GcpoError
 from gcpo_cli.reference.dataset import ACTION_COLUMNS, EXECUTED_COLUMNS, columns, load_dataset
 from gcpo_cli.robot import JOINT_NAMES
 from gcpo_cli.stages.gen_reference import ActionNoise, NoiseInjector
-from tests.conftest import trot_batch
+from tests.conftest import configured, trot_batch
 from tests.test_cli import gcpo, run_dirs
 
 
@@ -25,6 +25,10 @@ def test_trot_at_half_a_metre_per_second_moves_forward():
         assert obs[0, 0] > 0.35  # the base stays up
     assert env.state.base_pos[0, 0] > 1.0
     env.close()
+
+
+def action_noise(**changes) -> ActionNoise:
+    return configured(ActionNoise, "gen_reference", "gen_reference.action_noise", **changes)
 
 
 @pytest.fixture(scope="module")
@@ -101,18 +105,18 @@ def test_bad_gen_reference_input_writes_nothing(tmp_path, arg, needle):
 def test_noise_injection_by_hand():
     """DART's noise: none at std 0; per-environment stds; held for hold_steps; its own stream."""
     action = np.ones((3, 12))
-    off = NoiseInjector(ActionNoise(std=0.0), 3, seed=0)
+    off = NoiseInjector(action_noise(std=0.0), 3, seed=0)
     assert off(action) is action
-    linear = NoiseInjector(ActionNoise(std=0.1, spread="linear"), 3, seed=0)
+    linear = NoiseInjector(action_noise(std=0.1, spread="linear"), 3, seed=0)
     draws = np.stack([linear(action) - action for _ in range(4000)])
     assert (draws[:, 0] == 0).all()  # the first environment runs clean
     np.testing.assert_allclose(draws[:, 1:].std(axis=(0, 2)), [0.05, 0.1], rtol=0.05)
     action = action[:2]
-    held = NoiseInjector(ActionNoise(std=0.1, hold_steps=3), 2, seed=1)
+    held = NoiseInjector(action_noise(std=0.1, hold_steps=3), 2, seed=1)
     noise = [held(action) - action for _ in range(6)]
     assert (noise[0] == noise[1]).all() and (noise[1] == noise[2]).all()
     assert not (noise[2] == noise[3]).any() and (noise[3] == noise[5]).all()
-    again = NoiseInjector(ActionNoise(std=0.1, hold_steps=3), 2, seed=1)
+    again = NoiseInjector(action_noise(std=0.1, hold_steps=3), 2, seed=1)
     np.testing.assert_array_equal(again(action) - action, noise[0])  # seeded
 
 

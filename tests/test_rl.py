@@ -8,18 +8,32 @@ import math
 import numpy as np
 import pytest
 import torch
-from conftest import make_batch
+from conftest import configured, make_batch
 
+from gcpo_cli.config import compose
 from gcpo_cli.env.layout import OBS_DIM
 from gcpo_cli.rl.algorithm import AlgParams, plan
+from gcpo_cli.rl.build import constraint_params
 from gcpo_cli.rl.checkpoint import build_policy, export, policy_from_checkpoint, save_checkpoint
 from gcpo_cli.rl.eta import discard_after_violation
 from gcpo_cli.rl.gae import gae
-from gcpo_cli.rl.guided import GuidedParams, ReferencePool, guided_update, imitation_loss
+from gcpo_cli.rl.guided import (
+    GuidedParams,
+    ImitationParams,
+    ReferencePool,
+    guided_update,
+    imitation_loss,
+)
 from gcpo_cli.rl.ppo import PPOParams, backtrack, cost_surrogate, loss_terms, surrogate
 from gcpo_cli.rl.storage import Batch, Rollout
 from gcpo_cli.rl.storage import make_batch as make_ppo_batch
-from gcpo_cli.rl.trainer import ConstraintParams, Curriculum, Exploration, Trainer
+from gcpo_cli.rl.trainer import Curriculum, Exploration, Trainer
+
+
+def algo(cls, key: str, **changes):
+    """``cls`` from conf/algo/gcpo.yaml's ``key``, with the test's ``changes``."""
+    return configured(cls, "train", f"algo.{key}", **changes)
+
 
 ARCH = {"actor_hidden": [32, 16], "critic_hidden": [32, 16], "init_std": 0.1}
 
@@ -73,7 +87,7 @@ def test_acppo_loss_matches_a_hand_computation():
         discarded=0,
         advantage_std=4.0,  # the reward advantages were divided by 4: so is the cost term
     )
-    p = PPOParams(clip=0.2, value_coef=0.5, entropy_coef=0.01)
+    p = algo(PPOParams, "ppo", clip=0.2, value_coef=0.5, entropy_coef=0.01)
     zeta = torch.tensor([1.0, 0.5, 0.0, 2.0, 1.0])
     terms = loss_terms(pi, batch, torch.arange(6), p, zeta)
     with torch.no_grad():
@@ -129,7 +143,15 @@ def test_guided_update_reduces_the_error_and_consumes_the_pairs(rng):
     target = np.tanh(obs[:, :12]) * 0.3 + 0.1
     pool = ReferencePool(obs, target, rng)
     opt = torch.optim.Adam(pi.actor.parameters(), lr=1e-2)
-    p = GuidedParams(n_batch=10, lr=1e-2, entropy_decrease=0.2, min_log_std=-5, mode="literal")
+    p = algo(
+        GuidedParams,
+        "guided",
+        n_batch=10,
+        lr=1e-2,
+        entropy_decrease=0.2,
+        min_log_std=-5,
+        mode="literal",
+    )
     log_std = pi.log_std.detach().clone()
     out = guided_update(pi, opt, pool, it_max=2000, p=p)
     assert out["guided_pairs"] == 200 and len(pool) == 300
@@ -161,7 +183,15 @@ def test_fit_mode_keeps_whole_episodes_out_and_never_empties_the_set(rng):
 
     pool.minibatch = spy
     opt = torch.optim.Adam(pi.actor.parameters(), lr=3e-3)
-    p = GuidedParams(lr=3e-3, entropy_decrease=0.0, mode="fit", minibatch=64, val_fraction=0.1)
+    p = algo(
+        GuidedParams,
+        "guided",
+        lr=3e-3,
+        entropy_decrease=0.0,
+        mode="fit",
+        minibatch=64,
+        val_fraction=0.1,
+    )
     first = guided_update(pi, opt, pool, it_max=64 * 150, p=p)
     assert first["guided_steps"] == 150 and first["guided_val_pairs"] == 60
     assert first["guided_mse_val"] < 0.5 * first["guided_mse_before"]
@@ -208,7 +238,8 @@ def small_trainer(seed: int = 0) -> Trainer:
     env = make_batch(2, ("randomization=paper", "task.max_episode_steps=1000"))
     reference = np.random.default_rng(seed).normal(0, 1, (400, OBS_DIM)).astype(np.float32)
     pool = ReferencePool(reference, reference[:, 10:22] * 0.1, np.random.default_rng(seed))
-    constraints = ConstraintParams(
+    constraints = dataclasses.replace(
+        constraint_params(compose("train").algo.constraints),
         zeta=np.ones(5),
         limits=np.full(5, 0.05),
         hard=np.array([True, True, True, False, True]),
@@ -221,13 +252,17 @@ def small_trainer(seed: int = 0) -> Trainer:
         env,
         build_policy(ARCH, env.cfg.robot.nominal_q),
         16,
-        PPOParams(epochs=2, minibatches=2),
+        algo(PPOParams, "ppo", epochs=2, minibatches=2),
         3e-4,
         constraints,
         Curriculum(0.1, 0.9, 0.3, 0.9),
-        GuidedParams(n_batch=4, minibatch=32),
+        algo(GuidedParams, "guided", n_batch=4, minibatch=32),
         pool,
         seed,
+        algo(Exploration, "exploration"),
+        critic_warmup=0,
+        freeze_norm=False,  # this test trainer's normaliser follows its rollouts
+        imitation=algo(ImitationParams, "imitation"),
     )
 
 
@@ -346,7 +381,7 @@ def test_the_cost_penalty_is_in_reward_units():
     for scale in (1.0, 10.0):
         r.rewards *= scale
         b = make_ppo_batch(r, pi, gamma=0.9, lam=0.9, max_discard=0, terminal_reward=0)
-        terms.append(loss_terms(pi, b, torch.arange(len(b.obs)), PPOParams(), zeta))
+        terms.append(loss_terms(pi, b, torch.arange(len(b.obs)), algo(PPOParams, "ppo"), zeta))
     assert float(terms[1]["surrogate"]) == pytest.approx(float(terms[0]["surrogate"]), abs=1e-6)
     assert float(terms[1]["penalty"]) == pytest.approx(float(terms[0]["penalty"]) / 10, rel=1e-4)
 
@@ -405,7 +440,7 @@ def test_imitation_loss_is_the_teachers_nll_without_the_log_std_term(rng):
 
 def test_ar1_exploration_keeps_the_marginal_and_correlates_in_time():
     t = small_trainer()
-    t.exploration = Exploration("ar1", correlation=0.9)
+    t.exploration = algo(Exploration, "exploration", kind="ar1", correlation=0.9)
     noise, draws = torch.zeros(2000, 12), []
     for _ in range(400):
         noise = t._draw_noise(noise, np.zeros(2000, bool))
@@ -426,7 +461,10 @@ def test_periodic_evaluation_of_a_standing_policy_scores_the_commands(tmp_path):
     from gcpo_cli.stage import resolved
 
     plain = resolved(compose("train", ["actuator=pd", "task=walk"]))
-    p = EvalParams(every=1, commands=((0.25, 0, 0), (0.5, 0, 0)), seconds=1.0, settle_s=0.5)
+    commands = ((0.25, 0, 0), (0.5, 0, 0))
+    p = configured(
+        EvalParams, "train", "train.eval", every=1, commands=commands, seconds=1.0, settle_s=0.5
+    )
     evaluation = PeriodicEvaluation(plain, p)
     pi = policy()
     with torch.no_grad():
@@ -449,7 +487,8 @@ def test_periodic_evaluation_can_start_each_command_from_standing_still():
     from gcpo_cli.stage import resolved
 
     plain = resolved(compose("train", ["actuator=pd", "task=walk"]))
-    p = EvalParams(every=1, commands=((0.5, 0, 0),), seconds=0.5, settle_s=0.25, stand_s=0.25)
+    timing = dict(seconds=0.5, settle_s=0.25, stand_s=0.25)
+    p = configured(EvalParams, "train", "train.eval", every=1, commands=((0.5, 0, 0),), **timing)
     evaluation = PeriodicEvaluation(plain, p)
     pi = policy()
     with torch.no_grad():

@@ -65,7 +65,7 @@ def _direct_rates() -> dict[str, float]:
     cfg = env_config(plain)
     env = make_vector_env(ENVS, plain)
     trot = TrotController(
-        cfg.robot, ENVS, cfg.control_dt, cfg.kp, TrotParams(**plain["controller"])
+        cfg.robot, ENVS, cfg.control_dt, cfg.kp, TrotParams.from_config(plain["controller"])
     )
     obs, _ = env.reset(seed=0, options={"command": np.tile([0.5, 0.0, 0.0], (ENVS, 1))})
     costs = []

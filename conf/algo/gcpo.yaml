@@ -2,13 +2,13 @@
 name: gcpo
 lr: 3.0e-4                          # Adam, PPO updates (initial rate)
 ppo:                                # gcpo_cli/rl/ppo.py, fields of PPOParams
-  clip: 0.2
+  clip: 0.2                         # epsilon
   epochs: 5
   minibatches: 4
   value_coef: 0.5                   # c1
   entropy_coef: 0.0                 # c2
   max_grad_norm: 1.0
-  target_kl: 0.02
+  target_kl: 0.02                   # epochs stop early once the approximate KL passes 1.5 x this
   gamma: 0.995                      # horizon 1/(1-gamma) = 200 steps = 0.5 s at 400 Hz: longer than
                                     # a 0.3 s gait cycle (0.99 gave 0.25 s, shorter than one)
   lam: 0.95
@@ -26,9 +26,9 @@ guided:                             # gcpo_cli/rl/guided.py, fields of GuidedPar
   minibatch: 4096                   # fit: pairs per Adam step (it_max = alpha s_max pair visits)
   val_fraction: 0.05                # fit: episodes of D held out for guided_mse_val
   start_weight: 20.0                # fit: pairs just after a standing robot is told to move,
-  start_window_s: 0.1               # drawn this many times as often (rl/guided.py)
+  start_window_s: 0.1               # drawn this many times as often (rl/guided.py); 1: uniform
   lr: 1.0e-3
-  entropy_decrease: 0.05            # log-std lowered after each guided update
+  entropy_decrease: 0.05            # subtracted from every log-std after each guided update
   min_log_std: -2.5
 freeze_norm: true                   # gcpo: the observation normaliser stays D's (re-normalising on
                                     # rollouts would change the imitated policy under it); also
@@ -36,7 +36,7 @@ freeze_norm: true                   # gcpo: the observation normaliser stays D's
 imitation:                          # an imitation term in every RL update (rl/guided.py); not in
   coef: 0.0                         # the paper: coef max(alpha, floor) x the teacher's actions'
   minibatch: 1024                   # NLL under the policy (0: off, Alg. 1 as written)
-  floor: 0.0
+  floor: 0.0                        # alpha's floor (0: no imitation in the hCPPO phase, alpha = 0)
 critic_warmup: 0                    # first policy iterations that update only the critic
 exploration:                        # gcpo_cli/rl/trainer.py, Exploration
   kind: white                       # white, or ar1: noise correlated over control steps
@@ -61,7 +61,8 @@ constraints:
     max_discard: 100                # at most this many violating steps dropped before it
   backtrack: {shrink: 0.5, steps: 10}
   recovery_zeta: 1.0                # hCPPO: weight of a hard constraint pi_k already breaks (CPO's
-                                    # recovery); 0: the line search alone, which reverted every update
+                                    # recovery); 0: the line search alone, which reverted every
+                                    # update (measured: hcppo_step 0 throughout)
 curriculum:                         # x <- x ** exponent per policy iteration
   noise: {start: 0.1, exponent: 0.995}     # s_c
   reward: {start: 0.3, exponent: 0.997}    # k_c (Hwangbo et al.)

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gcpo_cli.config import from_group
+
 
 class IdealPD:
     """tau = kp (q* - q) - kd dq, evaluated at every physics substep."""
@@ -33,20 +35,26 @@ class IdealPD:
 
 @dataclass(frozen=True)
 class SeaParams:
-    kp: float = 48.0  # Nm/rad, position gain (the paper's real drive; 24 for its weak actuator)
-    kd: float = 1.0  # Nm s/rad, damping
-    delay_steps: int = 2  # control steps between a target being sent and the drive using it
-    bandwidth_hz: float = 40.0  # first-order torque-tracking bandwidth
-    peak_torque: float = 40.0  # Nm
-    full_torque_speed: float = 7.5  # rad/s: above it the available motor torque falls off ...
-    max_speed: float = 12.0  # rad/s ... linearly to zero here
-    coulomb_friction: float = 0.3  # Nm
-    viscous_friction: float = 0.1  # Nm s/rad
-    friction_smoothing: float = 0.05  # rad/s, width of the tanh that stands in for sign(dq)
+    """The drive's keys of ``actuator`` (sea), every one required: conf/actuator/sea.yaml holds
+    the values and what each means."""
+
+    kp: float
+    kd: float
+    delay_steps: int
+    bandwidth_hz: float
+    peak_torque: float
+    full_torque_speed: float
+    max_speed: float
+    coulomb_friction: float
+    viscous_friction: float
+    friction_smoothing: float
 
     @classmethod
     def from_config(cls, cfg: Mapping) -> SeaParams:
-        return cls(**{k: cfg[k] for k in cls.__dataclass_fields__ if k in cfg})
+        """From the whole ``actuator`` group, whose other keys (type, torque_limit ...) are the
+        environment's."""
+        drive = {k: cfg[k] for k in cls.__dataclass_fields__ if k in cfg}
+        return from_group(cls, drive, "actuator")
 
 
 class SeaDrive:

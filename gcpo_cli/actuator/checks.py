@@ -20,10 +20,7 @@ def check(act: Mapping) -> None:
     kind = act.get("type")
     require(kind in TYPES, "actuator.type", kind, f"one of {list(TYPES)}")
     if kind == "sea":
-        try:
-            p = SeaParams.from_config(act)
-        except TypeError as err:
-            raise GcpoError(f"actuator: {err}") from None
+        p = SeaParams.from_config(act)
         require(p.delay_steps >= 0, "actuator.delay_steps", p.delay_steps, "an integer >= 0")
         require(p.bandwidth_hz > 0, "actuator.bandwidth_hz", p.bandwidth_hz, "> 0 Hz")
         require(

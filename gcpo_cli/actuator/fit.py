@@ -76,10 +76,12 @@ def split_blocks(blocks: np.ndarray, val_fraction: float, seed: int) -> np.ndarr
 
 @dataclass(frozen=True)
 class TrainParams:
-    epochs: int = 200
-    batch_size: int = 2048
-    lr: float = 1e-3
-    patience: int = 10  # epochs without a better validation error before stopping
+    """``fit_actuator.train``, every key required (conf/fit_actuator.yaml holds the values)."""
+
+    epochs: int
+    batch_size: int
+    lr: float
+    patience: int
 
 
 @dataclass

@@ -80,11 +80,11 @@ class TrotController:
         num_envs: int,
         dt: float,
         kp: float,
-        params: TrotParams | None = None,
+        params: TrotParams,
         kd: float = 0.0,
     ) -> None:
         self.robot, self.dt, self.kp, self.kd = robot, dt, kp, kd
-        self.p = params or TrotParams()
+        self.p = params
         self.geometry = Geometry.of([robot] * num_envs)
         self.weight = robot.total_mass * 9.81
         self._foot_centre_height = self.p.height - robot.foot_radius  # base above the foot centre
@@ -104,7 +104,7 @@ class TrotController:
         cls,
         env_cfg: EnvConfig,
         num_envs: int,
-        params: TrotParams | None = None,
+        params: TrotParams,
         dt: float | None = None,
     ) -> TrotController:
         """The trot on ``env_cfg``'s robot and drive gains (k_p, k_d), acting every ``dt``

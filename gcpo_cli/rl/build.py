@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from gcpo_cli.config import from_group
 from gcpo_cli.env.protocol import KAPPA_NAMES
 from gcpo_cli.errors import require
 from gcpo_cli.reference.dataset import load_dataset
@@ -37,10 +38,10 @@ def validate_algo(cfg: DictConfig) -> None:
         a.critic_warmup,
         "an integer >= 0 (policy iterations)",
     )
-    PPOParams(**a.ppo)
-    GuidedParams(**a.guided)
-    Exploration(**a.exploration)
-    ImitationParams(**a.imitation)
+    from_group(PPOParams, a.ppo, "algo.ppo")
+    from_group(GuidedParams, a.guided, "algo.guided")
+    from_group(Exploration, a.exploration, "algo.exploration")
+    from_group(ImitationParams, a.imitation, "algo.imitation")
     init = cfg.train.get("init_from")
     require(
         init is None or Path(str(init)).is_file(),
@@ -66,7 +67,7 @@ def constraint_params(c: DictConfig) -> ConstraintParams:
         eta_max_discard=int(c.eta.max_discard),
         backtrack_shrink=float(c.backtrack.shrink),
         backtrack_steps=int(c.backtrack.steps),
-        recovery_zeta=float(c.get("recovery_zeta", 1.0)),
+        recovery_zeta=float(c.recovery_zeta),
     )
 
 
@@ -90,7 +91,7 @@ def initial_policy(cfg: DictConfig, env, env_cfg):
 def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int) -> Trainer:
     """The Trainer for ``cfg.algo`` and ``cfg.policy`` on ``env``."""
     a = cfg.algo
-    guided = GuidedParams(**a.guided)
+    guided = from_group(GuidedParams, a.guided, "algo.guided")
     policy = initial_policy(cfg, env, env_cfg)
     pool = None
     if a.name == "gcpo":
@@ -110,15 +111,15 @@ def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int) -> Trainer:
         env,
         policy,
         n_steps,
-        PPOParams(**a.ppo),
+        from_group(PPOParams, a.ppo, "algo.ppo"),
         float(a.lr),
         constraint_params(a.constraints),
         Curriculum(k.noise.start, k.noise.exponent, k.reward.start, k.reward.exponent),
         guided,
         pool,
         int(cfg.seed),
-        Exploration(**a.exploration),
+        from_group(Exploration, a.exploration, "algo.exploration"),
         int(a.critic_warmup),
         bool(a.freeze_norm) or cfg.train.get("init_from") is not None,
-        ImitationParams(**a.imitation),
+        from_group(ImitationParams, a.imitation, "algo.imitation"),
     )

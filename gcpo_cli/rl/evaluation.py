@@ -31,17 +31,16 @@ _CMD = obs_slices()["command"]
 
 @dataclass(frozen=True)
 class EvalParams:
-    every: int = 10  # policy iterations between evaluations; 0: none
-    commands: tuple[tuple[float, float, float], ...] = ((0.25, 0, 0), (0.5, 0, 0), (0.8, 0, 0))
-    seconds: float = 5.0
-    settle_s: float = 2.0
-    # zero command for this long before the command (0: the command from the start): the
-    # tracking scenario's commands follow 3 s of standing, and getting going from a standstill
-    # is a behaviour of its own (clones of data without such starts stood on, measured)
-    stand_s: float = 0.0
-    envs_per_command: int = 2
-    seed: int = 12345  # the start states; the same at every evaluation of every run
-    keep: int = 0  # the best this many evaluated policies kept as checkpoints (rl/runner.py)
+    """``train.eval``, every key required (conf/train.yaml holds the values)."""
+
+    every: int
+    commands: tuple[tuple[float, float, float], ...]
+    seconds: float
+    settle_s: float
+    stand_s: float
+    envs_per_command: int
+    seed: int
+    keep: int
 
     def __post_init__(self) -> None:
         require(self.every >= 0, "train.eval.every", self.every, "an integer >= 0 (0: off)")

@@ -42,17 +42,18 @@ MODES = ("literal", "fit")
 
 @dataclass(frozen=True)
 class GuidedParams:
-    n_batch: int = 10  # literal: rounds of supervised steps per guided update
-    lr: float = 1e-3
-    entropy_decrease: float = 0.05  # subtracted from every log-std after each guided update
-    min_log_std: float = -2.5
-    mode: str = "fit"  # literal (Alg. 1 as written) or fit (to convergence; module docstring)
-    minibatch: int = 4096  # fit: pairs per Adam step
-    val_fraction: float = 0.05  # fit: share of D's episodes held out for the logged MSE
-    # fit: pairs in the first start_window_s after the robot, standing, is told to move are
-    # drawn start_weight times as often (module docstring); 1: uniform
-    start_weight: float = 1.0
-    start_window_s: float = 0.1
+    """``algo.guided``, every key required (conf/algo/gcpo.yaml holds the values; the modes and
+    the start weighting: module docstring)."""
+
+    n_batch: int
+    lr: float
+    entropy_decrease: float
+    min_log_std: float
+    mode: str
+    minibatch: int
+    val_fraction: float
+    start_weight: float
+    start_window_s: float
 
     def __post_init__(self) -> None:
         require(self.mode in MODES, "algo.guided.mode", self.mode, f"one of {list(MODES)}")
@@ -142,11 +143,12 @@ class ImitationParams:
     log-std term (sum_j (mu_j(s) - a*_j)^2 / (2 sigma_j^2), sigma held fixed). Divided by the
     policy's variance, it weighs as much as the PPO surrogate however small sigma is. Alg. 1's
     guided updates pull the policy back to the teacher once per outer iteration; this holds it
-    there within every update, decaying with alpha as they do."""
+    there within every update, decaying with alpha as they do. Every key required
+    (conf/algo/gcpo.yaml holds the values)."""
 
-    coef: float = 0.0  # 0: off
-    minibatch: int = 1024
-    floor: float = 0.0  # alpha's floor (0: no imitation in the hCPPO phase, where alpha = 0)
+    coef: float
+    minibatch: int
+    floor: float
 
     def __post_init__(self) -> None:
         require(self.coef >= 0, "algo.imitation.coef", self.coef, ">= 0 (0: off)")

@@ -35,16 +35,18 @@ from gcpo_cli.rl.storage import Batch
 
 @dataclass(frozen=True)
 class PPOParams:
-    clip: float = 0.2  # epsilon
-    epochs: int = 5
-    minibatches: int = 4
-    value_coef: float = 0.5  # c1
-    entropy_coef: float = 0.0  # c2
-    max_grad_norm: float = 1.0
-    target_kl: float = 0.02  # epochs stop early once the approximate KL passes 1.5 x this
-    gamma: float = 0.99
-    lam: float = 0.95
-    lr_schedule: str = "adaptive"  # or "fixed": adaptive follows the KL (rsl_rl's rule)
+    """``algo.ppo``, every key required (conf/algo/gcpo.yaml holds the values)."""
+
+    clip: float
+    epochs: int
+    minibatches: int
+    value_coef: float
+    entropy_coef: float
+    max_grad_norm: float
+    target_kl: float
+    gamma: float
+    lam: float
+    lr_schedule: str
 
 
 def adapt_lr(optimizer: torch.optim.Optimizer, kl: float, p: PPOParams) -> float:

@@ -46,14 +46,13 @@ class ConstraintParams:
     indicator: bool  # costs as violation indicators 1[C_i > 0] instead of the raw C_i
     eta_terminal_reward: float
     eta_max_discard: int
-    backtrack_shrink: float = 0.5
-    backtrack_steps: int = 10
+    backtrack_shrink: float
+    backtrack_steps: int
     # hCPPO where pi_k already breaks a hard limit d_i: that constraint's surrogate is also
     # minimised in the update (weight recovery_zeta), as CPO's recovery step does (Achiam et al.
-    # 2017), so that the update's direction lowers it and the line search can accept a step.
-    # Without it, any update whose direction raised one of the four hard surrogates was
-    # reverted at every step size: all of them were, measured (hcppo_step 0 throughout).
-    recovery_zeta: float = 1.0
+    # 2017), so that the update's direction lowers it and the line search can accept a step
+    # (conf/algo/gcpo.yaml: what was measured without it)
+    recovery_zeta: float
 
 
 @dataclass(frozen=True)
@@ -75,10 +74,11 @@ class Exploration:
     N(0, sigma^2), but correlated in time, e_t = beta e_{t-1} + sqrt(1 - beta^2) xi_t, so that
     at 400 Hz the noise moves the legs instead of being filtered away by the drives (or
     exciting them at 200 Hz); beta = exp(-dt / tau). PPO's ratios use the marginal density in
-    both cases (the usual approximation for coloured exploration noise)."""
+    both cases (the usual approximation for coloured exploration noise). Every key required
+    (conf/algo/gcpo.yaml holds the values)."""
 
-    kind: str = "white"
-    correlation: float = 0.0  # beta of ar1
+    kind: str
+    correlation: float  # beta of ar1
 
     def __post_init__(self) -> None:
         require(self.kind in ("white", "ar1"), "algo.exploration.kind", self.kind, "white or ar1")
@@ -107,16 +107,16 @@ class Trainer:
         guided: GuidedParams,
         pool: ReferencePool | None,
         seed: int,
-        exploration: Exploration | None = None,
-        critic_warmup: int = 0,
-        freeze_norm: bool = False,
-        imitation: ImitationParams | None = None,
+        exploration: Exploration,
+        critic_warmup: int,
+        freeze_norm: bool,
+        imitation: ImitationParams,
     ) -> None:
         self.env, self.policy, self.n_steps = env, policy, n_steps
         self.ppo, self.c, self.curriculum, self.guided_params = ppo, constraints, curriculum, guided
         self.pool = pool
         self.seed = seed
-        self.exploration = exploration or Exploration()
+        self.exploration = exploration
         # the first policy iterations of a run update only the critic (for gcpo: on the imitated
         # policy's own rollouts): a critic that starts from nothing would otherwise pull the
         # imitated policy off its gait
@@ -124,7 +124,7 @@ class Trainer:
         # keep the normaliser the policy was imitated (or loaded) with: renormalising on rollout
         # states (other commands, other noise) would change the policy's function under it
         self.freeze_norm = freeze_norm
-        self.imitation = imitation or ImitationParams()
+        self.imitation = imitation
         self.optimizer = torch.optim.Adam(policy.parameters(), lr=lr)
         self.guided_optimizer = torch.optim.Adam(policy.actor.parameters(), lr=guided.lr)
         self.generator = torch.Generator().manual_seed(seed)

@@ -29,7 +29,7 @@ from rich.progress import Progress
 from gcpo_cli.compare import report
 from gcpo_cli.compare.gait import gait_summary, run_policy
 from gcpo_cli.compare.task import ForwardSprint, state_names
-from gcpo_cli.config import config_dir, group_option
+from gcpo_cli.config import config_dir, from_group, group_option
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.errors import GcpoError, require
 from gcpo_cli.evaluate.report import markdown, rich_table
@@ -94,7 +94,7 @@ def validate(cfg: DictConfig) -> None:
         c.sims_table_actuator,
         f"one of compare.actuators {list(c.actuators)}",
     )
-    PPOParams(**cfg.algo.ppo)
+    from_group(PPOParams, cfg.algo.ppo, "algo.ppo")
     for v in variants(cfg):
         env_config(v["config"])  # the network's file, ranges, backends: before any run starts
 

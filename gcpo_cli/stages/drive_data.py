@@ -33,17 +33,19 @@ from gcpo_cli.env.layout import obs_slices
 
 @dataclass(frozen=True)
 class CollectParams:
-    num_envs: int = 4
-    hang_s: float = 15.0
-    stand_s: float = 15.0
-    trot_s: float = 30.0
-    hang_height: float = 0.3  # m the base is lifted for hanging
-    step_amplitude: float = 0.5  # rad, random step targets around the nominal pose
-    chirp_amplitude: float = 0.3  # rad
-    chirp_hz: tuple[float, float] = (0.5, 10.0)  # frequencies a chirp sweeps between
-    piece_s: tuple[float, float] = (0.1, 0.8)  # durations of the steps and chirps
-    stand_scale: float = 0.25  # excitation while standing, share of the hanging amplitude
-    command_s: float = 2.0  # trot: a new random command this often
+    """``fit_actuator.collect``, every key required (conf/fit_actuator.yaml holds the values)."""
+
+    num_envs: int
+    hang_s: float
+    stand_s: float
+    trot_s: float
+    hang_height: float
+    step_amplitude: float
+    chirp_amplitude: float
+    chirp_hz: tuple[float, float]
+    piece_s: tuple[float, float]
+    stand_scale: float
+    command_s: float
 
 
 def excitation(

@@ -55,7 +55,7 @@ def _trot_params(cfg: DictConfig) -> TrotParams:
     group = cfg.controller if cfg.controller.name == "trot" else None
     if group is None:
         group = OmegaConf.load(config_dir() / "controller" / "trot.yaml")
-    return TrotParams(**group)
+    return TrotParams.from_config(group)
 
 
 def _scenarios(cfg: DictConfig, env: EnvConfig) -> dict[str, sc.Scenario]:

@@ -22,6 +22,7 @@ from rich.table import Table
 from gcpo_cli.actuator.fit import TrainParams, fit, predict, rmse, samples, split_blocks
 from gcpo_cli.actuator.logs import read_log, write_log
 from gcpo_cli.actuator.network import save
+from gcpo_cli.config import from_group
 from gcpo_cli.control.trot import TrotParams
 from gcpo_cli.env.factory import env_config
 from gcpo_cli.errors import require
@@ -43,7 +44,7 @@ from gcpo_cli.stages.drive_data import CollectParams, collect
 def _collect_params(cfg: DictConfig) -> CollectParams:
     c = dict(cfg.fit_actuator.collect)
     c["chirp_hz"], c["piece_s"] = tuple(c["chirp_hz"]), tuple(c["piece_s"])
-    return CollectParams(**c)
+    return from_group(CollectParams, c, "fit_actuator.collect")
 
 
 def validate(cfg: DictConfig) -> None:
@@ -71,7 +72,7 @@ def validate(cfg: DictConfig) -> None:
             durations,
             "durations >= 0 s, not all zero",
         )
-        TrotParams(**cfg.controller)
+        TrotParams.from_config(cfg.controller)
     else:
         read_log(f.logs, env.control_dt, f.log_rate_hz)
     hidden = list(f.network.hidden)
@@ -87,7 +88,7 @@ def validate(cfg: DictConfig) -> None:
         f.network.spacing,
         "an integer >= 1 (control steps)",
     )
-    t = TrainParams(**f.train)
+    t = from_group(TrainParams, f.train, "fit_actuator.train")
     require(t.epochs >= 1, "fit_actuator.train.epochs", t.epochs, "an integer >= 1")
     require(t.batch_size >= 1, "fit_actuator.train.batch_size", t.batch_size, "an integer >= 1")
     require(t.lr > 0, "fit_actuator.train.lr", t.lr, "> 0")
@@ -112,9 +113,8 @@ def run(cfg: DictConfig) -> None:
     name = data_name(cfg, f.name, "anydrive")
     start = time.perf_counter()
     if f.logs is None:
-        segments = collect(
-            env_cfg, _collect_params(cfg), int(cfg.seed), TrotParams(**cfg.controller), tty
-        )
+        trot = TrotParams.from_config(cfg.controller)
+        segments = collect(env_cfg, _collect_params(cfg), int(cfg.seed), trot, tty)
         source = str(data_dir / f"{name}.parquet")
     else:
         segments = read_log(f.logs, dt, f.log_rate_hz)
@@ -131,7 +131,7 @@ def run(cfg: DictConfig) -> None:
         rows.y[~val],
         rows.x[val],
         rows.y[val],
-        TrainParams(**f.train),
+        from_group(TrainParams, f.train, "fit_actuator.train"),
         int(cfg.seed),
         tty,
     )

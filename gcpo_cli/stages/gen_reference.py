@@ -26,6 +26,7 @@ from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
+from gcpo_cli.config import from_group
 from gcpo_cli.control.trot import TrotController, TrotParams
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names, obs_slices
@@ -48,11 +49,12 @@ class ActionNoise:
     """DART's injected noise: N(0, std_i²) per joint target, std_i set per environment by
     ``spread`` (``constant``: every environment at ``std``; ``linear``: from 0 in the first
     environment to ``std`` in the last, so the data mixes clean and perturbed runs), redrawn
-    every ``hold_steps`` control steps and held in between."""
+    every ``hold_steps`` control steps and held in between. Every key required
+    (conf/gen_reference.yaml holds the values)."""
 
-    std: float = 0.0
-    spread: str = "constant"
-    hold_steps: int = 1
+    std: float
+    spread: str
+    hold_steps: int
 
     def __post_init__(self) -> None:
         require(self.std >= 0, "gen_reference.action_noise.std", self.std, "a std >= 0 rad")
@@ -74,6 +76,10 @@ class ActionNoise:
         if self.spread == "linear" and n > 1:
             return (self.std * np.arange(n) / (n - 1))[:, None]
         return np.full((n, 1), self.std)
+
+
+def _action_noise(cfg: DictConfig) -> ActionNoise:
+    return from_group(ActionNoise, cfg.gen_reference.action_noise, "gen_reference.action_noise")
 
 
 class NoiseInjector:
@@ -151,8 +157,8 @@ def validate(cfg: DictConfig) -> None:
         "letters, digits, '-' and '_' (it names the file)",
     )
     schedule(cfg, env.control_dt, np.random.default_rng(0))
-    TrotParams(**cfg.controller)
-    ActionNoise(**g.action_noise)
+    TrotParams.from_config(cfg.controller)
+    _action_noise(cfg)
 
 
 def run(cfg: DictConfig) -> None:
@@ -167,8 +173,8 @@ def run(cfg: DictConfig) -> None:
     plain["task"]["resample_s"] = None
     n = g.num_envs
     env = make_vector_env(n, plain, workers=g.workers)
-    trot = TrotController.for_env(env_cfg, n, TrotParams(**cfg.controller))
-    noise = NoiseInjector(ActionNoise(**g.action_noise), n, int(cfg.seed))
+    trot = TrotController.for_env(env_cfg, n, TrotParams.from_config(cfg.controller))
+    noise = NoiseInjector(_action_noise(cfg), n, int(cfg.seed))
     log = _Log(n)
     start = time.perf_counter()
     obs = None

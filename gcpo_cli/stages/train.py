@@ -24,6 +24,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+from gcpo_cli.config import from_group
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names
 from gcpo_cli.env.workers import WorkerError
@@ -66,7 +67,7 @@ def _config(cfg: DictConfig) -> DictConfig:
 def eval_params(cfg: DictConfig) -> EvalParams:
     e = OmegaConf.to_container(cfg.train.eval, resolve=True)
     e["commands"] = tuple(tuple(float(x) for x in c) for c in e["commands"])
-    return EvalParams(**e)
+    return from_group(EvalParams, e, "train.eval")
 
 
 def validate(cfg: DictConfig) -> None:

@@ -111,6 +111,15 @@ CASES = {
         "unknown option 'nope' for config group 'algo'",
     ),
     "unknown key": (("train", "train.no_such_key=1"), "train.no_such_key"),
+    # a parameter dataclass's group (no defaults in code: the YAML holds them)
+    "key of a parameter group removed": (
+        ("train", "actuator=pd", "~algo.ppo.gamma"),
+        "algo.ppo.gamma",
+    ),
+    "unknown key of a parameter group": (
+        ("gen-reference", "actuator=sea", "+controller.raibert_gian=0.1"),
+        "controller.raibert_gian",
+    ),
     "wrong type": (("train", "debug=smoke", "actuator=pd", "train.num_envs=abc"), "train.num_envs"),
     "negative step time": (
         ("train", "debug=smoke", "actuator=pd", "sim.control_dt=-0.0025"),
