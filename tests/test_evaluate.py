@@ -153,8 +153,9 @@ def test_combined_table_sets_policy_trot_and_paper_side_by_side(smoke_all):
 
 
 def test_control_rate_queries_the_agent_every_kth_step_and_holds_its_action():
+    from gcpo_cli.env.commands import Segment
     from gcpo_cli.evaluate.runner import run_batch
-    from gcpo_cli.evaluate.scenario import Scenario, Segment
+    from gcpo_cli.evaluate.scenario import Scenario
 
     class Counting:
         calls = 0
@@ -168,7 +169,16 @@ def test_control_rate_queries_the_agent_every_kth_step_and_holds_its_action():
 
     cfg = resolved(compose("evaluate", ["actuator=pd"]))
     scenario = Scenario(
-        "probe", "probe", [Segment(np.zeros(3), 9)], 1, [Perturbation()], {}, {}, 0, None, 1.0
+        "probe",
+        "probe",
+        [Segment(np.zeros(3), 9, False)],
+        1,
+        [Perturbation()],
+        {},
+        {},
+        0,
+        None,
+        1.0,
     )
     batch = run_batch(
         scenario,

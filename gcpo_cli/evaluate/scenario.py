@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
+from gcpo_cli.env.commands import Segment, parse_schedule
 from gcpo_cli.errors import require
 from gcpo_cli.robot import JOINT_NAMES
 
@@ -60,12 +61,6 @@ class Perturbation:
 
     def as_row(self) -> dict:
         return asdict(self)
-
-
-@dataclass(frozen=True)
-class Segment:
-    command: np.ndarray  # (3,) forward, lateral, yaw rate
-    steps: int
 
 
 @dataclass(frozen=True)
@@ -159,15 +154,15 @@ def load(name: str, cfg: Mapping, perturb: Mapping, ev: Mapping, control_dt: flo
     """A :class:`Scenario` from its config, durations scaled by ``evaluate.duration_scale``."""
     key = f"scenarios.{name}"
     scale = float(ev["duration_scale"])
-    segments = []
-    for k, seg in enumerate(cfg["schedule"]):
-        command = list(seg["command"])
-        require(len(command) == 3, f"{key}.schedule[{k}].command", command, "[fwd, lat, yaw_rate]")
-        duration = float(seg["duration_s"])
-        require(duration > 0, f"{key}.schedule[{k}].duration_s", duration, "a duration > 0 s")
-        steps = max(1, int(round(duration * scale / control_dt)))
-        segments.append(Segment(np.asarray(command, dtype=float), steps))
+    segments = parse_schedule(cfg["schedule"], f"{key}.schedule", control_dt, scale=scale)
     require(len(segments) > 0, f"{key}.schedule", [], "at least one segment")
+    restarts = [k for k, s in enumerate(segments) if s.restart]
+    require(
+        not restarts,
+        f"{key}.schedule[{restarts[0] if restarts else 0}].restart",
+        True,
+        "false (an evaluation episode runs its whole schedule)",
+    )
     episodes = ev["episodes"] if ev["episodes"] is not None else cfg["episodes"]
     require(
         isinstance(episodes, int) and episodes >= 1, f"{key}.episodes", episodes, "an integer >= 1"

@@ -14,6 +14,7 @@ counted; the statistics per segment go to ``summary.json``, the sidecar and a pr
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from dataclasses import dataclass
@@ -28,6 +29,7 @@ from rich.table import Table
 
 from gcpo_cli.config import from_group
 from gcpo_cli.control.trot import TrotController, TrotParams
+from gcpo_cli.env.commands import Segment, parse_schedule
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names, obs_slices
 from gcpo_cli.env.violations import kappa_rates
@@ -100,30 +102,12 @@ class NoiseInjector:
         return action + self.noise
 
 
-@dataclass(frozen=True)
-class Segment:
-    command: np.ndarray  # (3,) forward, lateral, yaw rate
-    steps: int
-    restart: bool = False  # from a fresh stance (a new episode in every environment)
-
-
 def schedule(cfg: DictConfig, dt: float, rng: np.random.Generator) -> list[Segment]:
     """The configured segments, then ``random_segments`` drawn from the task's command ranges."""
     g = cfg.gen_reference
-    out = []
-    for k, seg in enumerate(g.schedule):
-        key = f"gen_reference.schedule[{k}]"
-        require(
-            len(seg.command) == 3,
-            f"{key}.command",
-            list(seg.command),
-            "[forward, lateral, yaw_rate]",
-        )
-        require(seg.duration_s > 0, f"{key}.duration_s", seg.duration_s, "a duration > 0 s")
-        restart = seg.get("restart", g.restart_each_segment)
-        require(isinstance(restart, bool), f"{key}.restart", restart, "true or false")
-        command = np.asarray(seg.command, dtype=float)
-        out.append(Segment(command, int(round(seg.duration_s / dt)), restart or k == 0))
+    out = parse_schedule(g.schedule, "gen_reference.schedule", dt, g.restart_each_segment)
+    if out:  # every environment starts from a fresh stance
+        out[0] = dataclasses.replace(out[0], restart=True)
     task = cfg.task.command
     low = np.array([task.forward[0], task.lateral[0], task.yaw_rate[0]])
     high = np.array([task.forward[1], task.lateral[1], task.yaw_rate[1]])
