@@ -18,7 +18,7 @@ constraints:
 perturb:                      # set from the command line; replaces the scenario's grid value
   delay_ms: null              # --delay-ms: control delay drawn from U[0, d] ms every step
   gravity: null               # --gravity: m/s^2
-  push_n: null                # --push-n: N, horizontal, at scenario push_at_s (default 2 s)
+  push_n: null                # --push-n: N, horizontal, at push_at_s (scenario, else evaluate's)
   push_s: null                # --push-s: s
   push_deg: null              # direction, deg (0 forward, 90 left)
   weak_joint: null            # --weak-joint: e.g. LF_KFE, its gain set to weak_kp
@@ -31,6 +31,7 @@ evaluate:
   episodes: null              # episodes per variant, overriding every scenario's own
   duration_scale: 1.0         # every duration of every scenario times this (debug=smoke shrinks)
   trace_episodes: 2           # per variant, episodes whose per-step trace is written
+  push_at_s: 2.0              # s, when a push starts in a scenario that sets no push_at_s of its own
   settle_s: 1.0               # excluded from the "settled" RMS at the start of a segment
   spawn_s: 0.1                # excluded from contact and violation counts after a (re)spawn
   torque_bin_mps: 0.1         # width of the measured forward-velocity bins for torque

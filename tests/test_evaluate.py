@@ -179,6 +179,7 @@ def test_control_rate_queries_the_agent_every_kth_step_and_holds_its_action():
         0,
         None,
         1.0,
+        (),
     )
     batch = run_batch(
         scenario,

@@ -12,5 +12,6 @@ grid:
   push_s: [1.0, 2.0, 5.0]
   push_deg: [0.0, 90.0, 180.0, 270.0]
 headline: {push_n: 100.0, push_s: 1.0}
+extras: [push_survival]    # push_survival.csv, and the printed table (gcpo_cli/evaluate/extras.py)
 paper:
   survival_100n_1s: "recovers (Gazebo)"

@@ -75,6 +75,7 @@ class Scenario:
     push_at_steps: int
     trace_episodes: int | None
     time_scale: float  # evaluate.duration_scale: pushes are shortened with the schedule
+    extras: tuple[str, ...]  # what it adds to the common tables (gcpo_cli/evaluate/extras.py)
 
     @property
     def steps(self) -> int:
@@ -168,7 +169,7 @@ def load(name: str, cfg: Mapping, perturb: Mapping, ev: Mapping, control_dt: flo
         isinstance(episodes, int) and episodes >= 1, f"{key}.episodes", episodes, "an integer >= 1"
     )
     found = variants(cfg.get("grid") or {}, perturb, key)
-    push_at = float(cfg.get("push_at_s", 2.0)) * scale
+    push_at = float(cfg.get("push_at_s", ev["push_at_s"])) * scale
     require(push_at >= 0, f"{key}.push_at_s", push_at, "a time >= 0 s")
     for v in found:
         check(v, control_dt, kp, "perturb")
@@ -184,6 +185,7 @@ def load(name: str, cfg: Mapping, perturb: Mapping, ev: Mapping, control_dt: flo
         push_at_steps=int(round(push_at / control_dt)),
         trace_episodes=None if trace is None else int(trace),
         time_scale=scale,
+        extras=tuple(cfg.get("extras") or ()),
     )
 
 

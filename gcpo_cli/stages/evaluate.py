@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +28,7 @@ from gcpo_cli.env.config import KAPPA_NAMES, EnvConfig
 from gcpo_cli.env.factory import env_config
 from gcpo_cli.env.violations import kappa_limit_text
 from gcpo_cli.errors import require
-from gcpo_cli.evaluate import metrics, report
+from gcpo_cli.evaluate import extras, metrics, report
 from gcpo_cli.evaluate import scenario as sc
 from gcpo_cli.evaluate.agents import PolicyAgent, TrotAgent, checkpoint_path
 from gcpo_cli.evaluate.runner import run_batch
@@ -35,6 +37,24 @@ from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, w
 from gcpo_cli.stage import resolved
 
 AGENTS = ("policy", "trot")
+
+
+@dataclass(frozen=True)
+class AgentJob:
+    """What every scenario of one agent runs with."""
+
+    agent: str  # one of AGENTS
+    plain: dict  # the resolved config
+    env_cfg: EnvConfig
+    seed: int
+    num_envs_max: int  # evaluate.*
+    workers: int
+    settle_s: float
+    spawn_s: float
+    torque_bin_mps: float
+    payload: dict | None  # the policy's checkpoint (agent policy)
+    trot_params: TrotParams | None  # (agent trot)
+    advance: Callable[[int], None]  # the progress bar
 
 
 def _agents(cfg: DictConfig) -> list[str]:
@@ -61,10 +81,13 @@ def _trot_params(cfg: DictConfig) -> TrotParams:
 def _scenarios(cfg: DictConfig, env: EnvConfig) -> dict[str, sc.Scenario]:
     perturb = OmegaConf.to_container(cfg.perturb, resolve=True)
     ev = OmegaConf.to_container(cfg.evaluate, resolve=True)
-    return {
+    found = {
         name: sc.load(name, body, perturb, ev, env.control_dt, env.kp)
         for name, body in OmegaConf.to_container(cfg.scenarios, resolve=True).items()
     }
+    for scenario in found.values():
+        extras.check(scenario)
+    return found
 
 
 def _checkpoint(cfg: DictConfig, env: EnvConfig) -> dict:
@@ -154,23 +177,30 @@ def run(cfg: DictConfig) -> None:
     results: dict[str, dict[str, dict]] = {a: {} for a in agents}
     total = sum(s.steps * s.episodes * len(s.variants) for s in scenarios.values()) * len(agents)
     start = time.perf_counter()
+    ev = cfg.evaluate
     with Progress(disable=not sys.stderr.isatty(), transient=True) as progress:
         bar = progress.add_task("evaluate", total=total)
         for agent in agents:
+            job = AgentJob(
+                agent=agent,
+                plain=plain,
+                env_cfg=env_cfg,
+                seed=int(cfg.seed),
+                num_envs_max=int(ev.num_envs_max),
+                workers=int(ev.workers),
+                settle_s=float(ev.settle_s),
+                spawn_s=float(ev.spawn_s),
+                torque_bin_mps=float(ev.torque_bin_mps),
+                payload=payload,
+                trot_params=trot_params,
+                advance=lambda n: progress.advance(bar, n),
+            )
             for name, scenario in scenarios.items():
                 progress.update(bar, description=f"{agent} / {name}")
-                results[agent][name] = _run_scenario(
-                    cfg,
-                    plain,
-                    env_cfg,
-                    scenario,
-                    agent,
-                    payload,
-                    trot_params,
-                    out / agent / name,
-                    lambda n: progress.advance(bar, n),
-                )
-                console.print(_scenario_table(scenario, agent, out / agent / name, env_cfg))
+                hooks = extras.make(scenario, job.torque_bin_mps)
+                results[agent][name] = _run_scenario(job, scenario, hooks, out / agent / name)
+                table = _scenario_table(scenario, agent, out / agent / name, env_cfg, hooks)
+                console.print(table)
     summary = {
         "stage": "evaluate",
         "seed": cfg.seed,
@@ -183,7 +213,7 @@ def run(cfg: DictConfig) -> None:
     }
     if len(scenarios) > 1 or len(agents) > 1:
         table = report.combined(results, scenarios)
-        _write_csv(out / "combined.csv", table)
+        extras.write_csv(out / "combined.csv", table)
         text = report.markdown(table) + "\n" + violation_caption(env_cfg.constraints) + "\n"
         atomic_write(out / "combined.md", lambda p: p.write_text(text))
         console.print(report.rich_table(table.drop(columns="title"), "gcpo evaluate"))
@@ -193,35 +223,35 @@ def run(cfg: DictConfig) -> None:
 
 
 def _run_scenario(
-    cfg, plain, env_cfg, scenario, agent, payload, trot_params, where: Path, advance
+    job: AgentJob, scenario: sc.Scenario, hooks: list[extras.Extra], where: Path
 ) -> dict:
-    """Every variant of ``scenario`` for ``agent``; writes its files, returns its headline."""
-    ev = cfg.evaluate
+    """Every variant of ``scenario`` for ``job.agent``; writes its files (``hooks`` theirs too),
+    returns its headline."""
+    agent, env_cfg = job.agent, job.env_cfg
     dt = env_cfg.control_dt
-    settle, spawn = int(round(ev.settle_s / dt)), int(round(ev.spawn_s / dt))
+    settle, spawn = int(round(job.settle_s / dt)), int(round(job.spawn_s / dt))
     traced = scenario.trace_episodes
     groups: dict[tuple, list[int]] = {}
     for v, p in enumerate(scenario.variants):
         groups.setdefault(p.env_key(), []).append(v)
     episodes, summary, overall, traces = [], [], [], []
-    speed_torque: list[tuple[np.ndarray, np.ndarray]] = []
     batch_no = 0
     for members in groups.values():
         first = scenario.variants[members[0]]
-        env_plain = sc.apply_to_env(plain, first)
+        env_plain = sc.apply_to_env(job.plain, first)
         decim = sc.decimation(first, dt)
         slots = [(v, r) for v in members for r in range(scenario.episodes)]
-        for lo in range(0, len(slots), int(ev.num_envs_max)):
-            chunk = slots[lo : lo + int(ev.num_envs_max)]
+        for lo in range(0, len(slots), job.num_envs_max):
+            chunk = slots[lo : lo + job.num_envs_max]
             variant_ids = np.array([v for v, _ in chunk])
             replicas = np.array([r for _, r in chunk])
-            seed = int(cfg.seed) * 1000 + batch_no
+            seed = job.seed * 1000 + batch_no
             batch_no += 1
 
             def make_agent(n: int, decim: int = decim, env_plain: dict = env_plain):
                 if agent == "policy":
-                    return PolicyAgent(payload)
-                return TrotAgent(env_config(env_plain), n, dt * decim, trot_params)
+                    return PolicyAgent(job.payload)
+                return TrotAgent(env_config(env_plain), n, dt * decim, job.trot_params)
 
             batch = run_batch(
                 scenario,
@@ -232,9 +262,9 @@ def _run_scenario(
                 make_agent,
                 decim,
                 dt,
-                int(ev.workers),
+                job.workers,
                 seed,
-                advance,
+                job.advance,
             )
             e, s, o = metrics.tables(batch, scenario, env_cfg.constraints, settle, spawn)
             e["env"] += lo
@@ -246,15 +276,8 @@ def _run_scenario(
                 t = metrics.trace(batch, keep)
                 t["env"] += lo
                 traces.append(t)
-            if scenario.name == "constraints":
-                counted = batch.steps["since_spawn"] >= spawn
-                counted &= ~metrics.non_finite_episodes(batch.steps)
-                speed_torque.append(
-                    (
-                        batch.steps["twist"][..., 0][counted],
-                        np.abs(batch.steps["torque"]).sum(-1)[counted],
-                    )
-                )
+            for hook in hooks:
+                hook.add(batch, spawn)
     fields = pd.DataFrame([p.as_row() for p in scenario.variants])
     fields.insert(0, "variant", range(len(fields)))
     fields.insert(1, "label", [p.label() for p in scenario.variants])
@@ -267,9 +290,9 @@ def _run_scenario(
         return frame
 
     episodes_df, summary_df, variants_df = tag(episodes), tag(summary), tag(overall)
-    _write_csv(where / "episodes.csv", episodes_df)
-    _write_csv(where / "summary.csv", summary_df)
-    _write_csv(where / "variants.csv", variants_df)
+    extras.write_csv(where / "episodes.csv", episodes_df)
+    extras.write_csv(where / "summary.csv", summary_df)
+    extras.write_csv(where / "variants.csv", variants_df)
     if traces:
         frame = pd.concat(traces, ignore_index=True)
         frame.insert(0, "scenario", scenario.name)
@@ -283,25 +306,16 @@ def _run_scenario(
             "out of every average",
             file=sys.stderr,
         )
-    extra = {}
-    if speed_torque:
-        bins = metrics.torque_by_velocity(
-            np.concatenate([v for v, _ in speed_torque]),
-            np.concatenate([t for _, t in speed_torque]),
-            float(ev.torque_bin_mps),
-        )
-        _write_csv(where / "torque_by_velocity.csv", bins)
-    if scenario.name == "push":
-        grid = report.push_survival(variants_df)
-        _write_csv(where / "push_survival.csv", grid.reset_index())
-        extra["push_survival"] = {f"{n:g} N": row.to_dict() for n, row in grid.iterrows()}
+    extra: dict = {}
+    for hook in hooks:
+        extra |= hook.write(where, variants_df)
     write_json(
         where / "summary.json",
         {
             "agent": agent,
             "scenario": scenario.name,
             "title": scenario.title,
-            "seed": cfg.seed,
+            "seed": job.seed,
             "episodes_per_variant": scenario.episodes,
             "variants": [p.label() for p in scenario.variants],
             "headline": figures,
@@ -312,13 +326,16 @@ def _run_scenario(
     return figures
 
 
-def _write_csv(path: Path, frame: pd.DataFrame) -> None:
-    atomic_write(path, lambda p: frame.to_csv(p, index=False))
-
-
-def _scenario_table(scenario: sc.Scenario, agent: str, where: Path, env: EnvConfig):
+def _scenario_table(
+    scenario: sc.Scenario, agent: str, where: Path, env: EnvConfig, hooks: list[extras.Extra]
+):
     """Per variant and segment, the figures a person checks first (all of them: summary.csv);
-    the κ columns are % of counted steps, each term's limit in the caption."""
+    the κ columns are % of counted steps, each term's limit in the caption. A hook's own table
+    replaces it."""
+    for hook in hooks:
+        own = hook.table(where, agent, scenario)
+        if own is not None:
+            return own
     frame = pd.read_csv(where / "summary.csv")
     short = {"joint_speed": "q̇", "joint_acceleration": "q̈", "foot_region": "foot"}
     short |= {"zmp": "ZMP", "foot_contacts": "contacts"}
@@ -342,11 +359,6 @@ def _scenario_table(scenario: sc.Scenario, agent: str, where: Path, env: EnvConf
             "Σ|τ| Nm": frame["summed_torque_mean_nm"].map("{:.0f}".format),
         }
     )
-    if scenario.name == "push":  # 48 variants: the survival grid says it in one table
-        grid = pd.read_csv(where / "push_survival.csv").set_index("push_n")
-        grid.columns = [f"{float(c):g} s" for c in grid.columns]
-        grid.insert(0, "force", [f"{n:g} N" for n in grid.index])
-        return report.rich_table(grid, f"{agent}: {scenario.title}, survival rate")
     return report.rich_table(
         view, f"{agent}: {scenario.title}", caption=violation_caption(env.constraints)
     )
