@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
+from conftest import actuator_config
 from test_cli import REPO, gcpo, run_dirs
 
 from gcpo_cli.config import compose
@@ -152,8 +153,9 @@ def test_combined_table_sets_policy_trot_and_paper_side_by_side(smoke_all):
 
 
 def test_control_rate_queries_the_agent_every_kth_step_and_holds_its_action():
+    from gcpo_cli.env.commands import Segment
     from gcpo_cli.evaluate.runner import run_batch
-    from gcpo_cli.evaluate.scenario import Scenario, Segment
+    from gcpo_cli.evaluate.scenario import Scenario
 
     class Counting:
         calls = 0
@@ -167,7 +169,17 @@ def test_control_rate_queries_the_agent_every_kth_step_and_holds_its_action():
 
     cfg = resolved(compose("evaluate", ["actuator=pd"]))
     scenario = Scenario(
-        "probe", "probe", [Segment(np.zeros(3), 9)], 1, [Perturbation()], {}, {}, 0, None, 1.0
+        "probe",
+        "probe",
+        [Segment(np.zeros(3), 9, False)],
+        1,
+        [Perturbation()],
+        {},
+        {},
+        0,
+        None,
+        1.0,
+        (),
     )
     batch = run_batch(
         scenario,
@@ -190,7 +202,7 @@ def test_weak_drive_halves_one_joints_gain():
 
     scale = np.ones(12)
     scale[2] = 0.5
-    for kind in ({"type": "pd", "kp": 80.0, "kd": 0.0}, {"type": "sea", "kp": 48.0, "kd": 0.0}):
+    for kind in (actuator_config("pd", kd=0.0), actuator_config("sea", kd=0.0)):
         weak = make_actuator({**kind, "position_gain_scale": scale.tolist()}, 1)
         full = make_actuator(kind, 1)
         q = np.zeros((1, 12))

@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
+from gcpo_cli.env.commands import Segment, parse_schedule
 from gcpo_cli.errors import require
 from gcpo_cli.robot import JOINT_NAMES
 
@@ -63,12 +64,6 @@ class Perturbation:
 
 
 @dataclass(frozen=True)
-class Segment:
-    command: np.ndarray  # (3,) forward, lateral, yaw rate
-    steps: int
-
-
-@dataclass(frozen=True)
 class Scenario:
     name: str
     title: str
@@ -80,6 +75,7 @@ class Scenario:
     push_at_steps: int
     trace_episodes: int | None
     time_scale: float  # evaluate.duration_scale: pushes are shortened with the schedule
+    extras: tuple[str, ...]  # what it adds to the common tables (gcpo_cli/evaluate/extras.py)
 
     @property
     def steps(self) -> int:
@@ -159,21 +155,21 @@ def load(name: str, cfg: Mapping, perturb: Mapping, ev: Mapping, control_dt: flo
     """A :class:`Scenario` from its config, durations scaled by ``evaluate.duration_scale``."""
     key = f"scenarios.{name}"
     scale = float(ev["duration_scale"])
-    segments = []
-    for k, seg in enumerate(cfg["schedule"]):
-        command = list(seg["command"])
-        require(len(command) == 3, f"{key}.schedule[{k}].command", command, "[fwd, lat, yaw_rate]")
-        duration = float(seg["duration_s"])
-        require(duration > 0, f"{key}.schedule[{k}].duration_s", duration, "a duration > 0 s")
-        steps = max(1, int(round(duration * scale / control_dt)))
-        segments.append(Segment(np.asarray(command, dtype=float), steps))
+    segments = parse_schedule(cfg["schedule"], f"{key}.schedule", control_dt, scale=scale)
     require(len(segments) > 0, f"{key}.schedule", [], "at least one segment")
+    restarts = [k for k, s in enumerate(segments) if s.restart]
+    require(
+        not restarts,
+        f"{key}.schedule[{restarts[0] if restarts else 0}].restart",
+        True,
+        "false (an evaluation episode runs its whole schedule)",
+    )
     episodes = ev["episodes"] if ev["episodes"] is not None else cfg["episodes"]
     require(
         isinstance(episodes, int) and episodes >= 1, f"{key}.episodes", episodes, "an integer >= 1"
     )
     found = variants(cfg.get("grid") or {}, perturb, key)
-    push_at = float(cfg.get("push_at_s", 2.0)) * scale
+    push_at = float(cfg.get("push_at_s", ev["push_at_s"])) * scale
     require(push_at >= 0, f"{key}.push_at_s", push_at, "a time >= 0 s")
     for v in found:
         check(v, control_dt, kp, "perturb")
@@ -189,6 +185,7 @@ def load(name: str, cfg: Mapping, perturb: Mapping, ev: Mapping, control_dt: flo
         push_at_steps=int(round(push_at / control_dt)),
         trace_episodes=None if trace is None else int(trace),
         time_scale=scale,
+        extras=tuple(cfg.get("extras") or ()),
     )
 
 

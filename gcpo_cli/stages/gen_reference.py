@@ -14,6 +14,7 @@ counted; the statistics per segment go to ``summary.json``, the sidecar and a pr
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from dataclasses import dataclass
@@ -26,7 +27,9 @@ from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
+from gcpo_cli.config import from_group
 from gcpo_cli.control.trot import TrotController, TrotParams
+from gcpo_cli.env.commands import Segment, parse_schedule
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names, obs_slices
 from gcpo_cli.env.violations import kappa_rates
@@ -48,11 +51,12 @@ class ActionNoise:
     """DART's injected noise: N(0, std_i²) per joint target, std_i set per environment by
     ``spread`` (``constant``: every environment at ``std``; ``linear``: from 0 in the first
     environment to ``std`` in the last, so the data mixes clean and perturbed runs), redrawn
-    every ``hold_steps`` control steps and held in between."""
+    every ``hold_steps`` control steps and held in between. Every key required
+    (conf/gen_reference.yaml holds the values)."""
 
-    std: float = 0.0
-    spread: str = "constant"
-    hold_steps: int = 1
+    std: float
+    spread: str
+    hold_steps: int
 
     def __post_init__(self) -> None:
         require(self.std >= 0, "gen_reference.action_noise.std", self.std, "a std >= 0 rad")
@@ -76,6 +80,10 @@ class ActionNoise:
         return np.full((n, 1), self.std)
 
 
+def _action_noise(cfg: DictConfig) -> ActionNoise:
+    return from_group(ActionNoise, cfg.gen_reference.action_noise, "gen_reference.action_noise")
+
+
 class NoiseInjector:
     """The executed targets a* + noise of :class:`ActionNoise`, drawn from its own stream."""
 
@@ -94,30 +102,12 @@ class NoiseInjector:
         return action + self.noise
 
 
-@dataclass(frozen=True)
-class Segment:
-    command: np.ndarray  # (3,) forward, lateral, yaw rate
-    steps: int
-    restart: bool = False  # from a fresh stance (a new episode in every environment)
-
-
 def schedule(cfg: DictConfig, dt: float, rng: np.random.Generator) -> list[Segment]:
     """The configured segments, then ``random_segments`` drawn from the task's command ranges."""
     g = cfg.gen_reference
-    out = []
-    for k, seg in enumerate(g.schedule):
-        key = f"gen_reference.schedule[{k}]"
-        require(
-            len(seg.command) == 3,
-            f"{key}.command",
-            list(seg.command),
-            "[forward, lateral, yaw_rate]",
-        )
-        require(seg.duration_s > 0, f"{key}.duration_s", seg.duration_s, "a duration > 0 s")
-        restart = seg.get("restart", g.restart_each_segment)
-        require(isinstance(restart, bool), f"{key}.restart", restart, "true or false")
-        command = np.asarray(seg.command, dtype=float)
-        out.append(Segment(command, int(round(seg.duration_s / dt)), restart or k == 0))
+    out = parse_schedule(g.schedule, "gen_reference.schedule", dt, g.restart_each_segment)
+    if out:  # every environment starts from a fresh stance
+        out[0] = dataclasses.replace(out[0], restart=True)
     task = cfg.task.command
     low = np.array([task.forward[0], task.lateral[0], task.yaw_rate[0]])
     high = np.array([task.forward[1], task.lateral[1], task.yaw_rate[1]])
@@ -151,8 +141,8 @@ def validate(cfg: DictConfig) -> None:
         "letters, digits, '-' and '_' (it names the file)",
     )
     schedule(cfg, env.control_dt, np.random.default_rng(0))
-    TrotParams(**cfg.controller)
-    ActionNoise(**g.action_noise)
+    TrotParams.from_config(cfg.controller)
+    _action_noise(cfg)
 
 
 def run(cfg: DictConfig) -> None:
@@ -167,8 +157,8 @@ def run(cfg: DictConfig) -> None:
     plain["task"]["resample_s"] = None
     n = g.num_envs
     env = make_vector_env(n, plain, workers=g.workers)
-    trot = TrotController.for_env(env_cfg, n, TrotParams(**cfg.controller))
-    noise = NoiseInjector(ActionNoise(**g.action_noise), n, int(cfg.seed))
+    trot = TrotController.for_env(env_cfg, n, TrotParams.from_config(cfg.controller))
+    noise = NoiseInjector(_action_noise(cfg), n, int(cfg.seed))
     log = _Log(n)
     start = time.perf_counter()
     obs = None
