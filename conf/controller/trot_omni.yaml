@@ -1,12 +1,12 @@
 # The omnidirectional trot: trot.yaml's controller with a slower gait, stance forces for the
-# lateral and yaw commands, and a swing feed-forward at speed (gcpo_cli/control/trot.py).
-# Measured with
+# lateral and yaw commands, a swing feed-forward and a landing term at speed
+# (gcpo_cli/control/trot.py). Measured with
 #   gcpo gen-reference experiment=reference_check actuator=sea controller=trot_omni
 # (BENCHMARKS.md "Reference controller"): turns and walks sideways where trot.yaml barely moves,
-# trots at 0.8 m/s on two feet (98.6 % of steps), with 2-6x fewer kappa joint-acceleration
+# trots at 0.8 m/s on two feet (99.2 % of steps), with 2-6x fewer kappa joint-acceleration
 # violations; but at forward speed its touchdowns pass the eta limit (5,000 rad/s^2), so with eta
-# on it terminates where trot.yaml does not, and a policy taught by it was not better overall.
-# Not yet the default of gen-reference or of experiment=walk (issue "The reference controller").
+# on it terminates where trot.yaml does not. The learning benchmark's teacher (the shipped
+# policy's); not yet gen-reference's default (issue "The reference controller").
 defaults:
   - trot
   - _self_
