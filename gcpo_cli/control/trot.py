@@ -179,15 +179,15 @@ class TrotController:
         t_swing = p.period * (1.0 - p.duty)
         ground = -drift[:, None, :] * t_swing
 
-        # the hips' vertical speed (base heave and pitch rate): a falling body brings the ground
-        # up to a descending swing foot early
-        heave = np.einsum("nj,nj->n", to_level[:, 2], obs[:, _S["linear_velocity"]])
-        hip_vz = heave[:, None] - obs[:, _S["angular_velocity"]][:, 1:2] * self.nominal_xy[:, 0]
-        landing = np.asarray(g["landing_gain"] * hip_vz)
+        landing = None  # late-swing lift per leg: the hips' fall speed (heave and pitch rate),
+        if np.any(g["landing_gain"]):  # for a falling body brings the ground up to a swing foot
+            heave = np.einsum("nj,nj->n", to_level[:, 2], obs[:, _S["linear_velocity"]])
+            pitch_rate = obs[:, _S["angular_velocity"]][:, 1:2]
+            landing = g["landing_gain"] * (heave[:, None] - pitch_rate * self.nominal_xy[:, 0])
 
         def swing_path(at: np.ndarray, clip: bool = True) -> np.ndarray:
             path = self._swing_path(at, self.liftoff[..., :2], ground, touchdown, stance, clip)
-            if p.landing_gain or p.fast.get("landing_gain"):
+            if landing is not None:
                 late = np.clip((np.clip(at, 0.0, 1.0) - 0.5) / 0.2, 0.0, 1.0) * ~stance
                 path[..., 2] -= landing * late
             return path

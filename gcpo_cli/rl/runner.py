@@ -65,14 +65,15 @@ def score(row: dict, evaluated: bool) -> float | None:
     return None
 
 
-def kept_name(row: dict) -> str:
-    """The file an evaluated row's policy is kept in (``eval.keep``)."""
-    return f"eval_{int(row['env_steps'])}.pt"
+def kept_name(env_steps: int) -> str:
+    """The file the policy evaluated at ``env_steps`` is kept in (``eval.keep``)."""
+    return f"eval_{int(env_steps)}.pt"
 
 
-def _ranked(kept: list[tuple[float, str]]) -> list[tuple[float, str]]:
-    """Best score first; of equal scores the earlier policy, as ``best.pt`` keeps it."""
-    return sorted(kept, key=lambda sn: (-sn[0], int(sn[1][5:-3])))
+def _ranked(kept: list[tuple[float, int]]) -> list[tuple[float, int]]:
+    """(score, environment steps), best score first; of equal scores the earlier policy, as
+    ``best.pt`` keeps it."""
+    return sorted(kept, key=lambda entry: (-entry[0], entry[1]))
 
 
 class Runner:
@@ -101,8 +102,9 @@ class Runner:
         self.keep = (
             0 if evaluation is None or save is None or kept_dir is None else evaluation.p.keep
         )
-        scored = [(score(r, self._evaluated), kept_name(r)) for r in self.rows] if self.keep else []
-        kept = [(s, n) for s, n in scored if s is not None and (kept_dir / n).is_file()]
+        scored = [(score(r, self._evaluated), int(r["env_steps"])) for r in self.rows]
+        kept = [(s, n) for s, n in scored if s is not None and self.keep]
+        kept = [(s, n) for s, n in kept if (kept_dir / kept_name(n)).is_file()]
         self.kept = _ranked(kept)[: self.keep]
         self.good_state = copy.deepcopy(trainer.state_dict())  # a snapshot, not live tensors
         self._started = time.perf_counter()
@@ -158,17 +160,17 @@ class Runner:
             self.best = s
             self.save("best.pt", self.good_state)
         if self.keep and s is not None:
-            self._keep(s, kept_name(row))
+            self._keep(s, int(row["env_steps"]))
         if row["kind"] != "guided" and self.trainer.iteration % self.checkpoint_every == 0:
             self.save("last.pt", self.good_state)
 
-    def _keep(self, s: float, name: str) -> None:
-        ranked = _ranked([*self.kept, (s, name)])
+    def _keep(self, s: float, env_steps: int) -> None:
+        ranked = _ranked([*self.kept, (s, env_steps)])
         self.kept, dropped = ranked[: self.keep], ranked[self.keep :]
-        if (s, name) in self.kept:
-            self.save(name, self.good_state)
+        if (s, env_steps) in self.kept:
+            self.save(kept_name(env_steps), self.good_state)
         for _, old in dropped:
-            (self.kept_dir / old).unlink(missing_ok=True)
+            (self.kept_dir / kept_name(old)).unlink(missing_ok=True)
 
     def learn(self, progress: Callable[[dict], None] = lambda row: None) -> list[dict]:
         """Every remaining plan step; ``last.pt`` holds the last finished one however the loop
