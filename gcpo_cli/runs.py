@@ -24,6 +24,15 @@ def run_dir() -> Path:
     return Path(HydraConfig.get().runtime.output_dir)
 
 
+SEED_STRIDE = 100_003  # a prime above any count of resets a run makes: no two runs' seeds meet
+
+
+def stream_seed(seed: int, index: int) -> int:
+    """The seed of the ``index``-th environment reset of a run seeded ``seed`` (a training
+    iteration): distinct for every (seed, index) pair with index < SEED_STRIDE."""
+    return seed * SEED_STRIDE + index
+
+
 def seed_everything(seed: int) -> None:
     random.seed(seed)
     np.random.seed(seed % 2**32)

@@ -157,3 +157,9 @@ def test_omnidirectional_trot_targets_have_no_one_step_jumps_at_speed():
     assert trot.v_ref[0, 0] > trot.p.fast_speed  # the feed-forward at its fast share
     jumps = np.abs(np.diff(actions[200:], axis=0)).max(axis=1)
     assert jumps.max() < 0.5, jumps.max()  # unfaded (swing_feedforward_fade=0): 0.73 here
+
+
+def test_the_trot_and_the_drives_are_tuned_for_the_default_gravity(default_cfg):
+    from gcpo_cli.robot.description import TUNED_GRAVITY
+
+    assert default_cfg.gravity == TUNED_GRAVITY

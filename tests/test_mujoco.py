@@ -19,7 +19,7 @@ def _stand(sim: str, seconds: float = 2.0):
     env = make_batch(1, (f"sim={sim}", *STAND), autoreset=False)
     obs, _ = env.reset(seed=0)
     q0 = obs[:, 10:22].copy()
-    for _ in range(int(seconds / 0.0025)):
+    for _ in range(int(seconds / env.cfg.control_dt)):
         env.step(q0)
     return env
 
@@ -31,7 +31,7 @@ def test_backends_agree_on_the_standing_robot():
         assert abs(a.base_pos[0, 2] - b.base_pos[0, 2]) < 0.003  # m
         np.testing.assert_allclose(a.foot_pos, b.foot_pos, atol=0.005)
         np.testing.assert_allclose(a.q, b.q, atol=0.01)
-        weight = pb.cfg.robot.total_mass * 9.81
+        weight = pb.cfg.robot.total_mass * pb.cfg.gravity
         for s in (a, b):
             assert s.foot_force.sum() == pytest.approx(weight, rel=0.02)
         # the same masses in both engines, and the description's total

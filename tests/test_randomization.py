@@ -25,7 +25,8 @@ def test_episode_draws_stay_in_their_ranges(paper_cfg):
     for s_c in (0.0, 0.4, 1.0):
         for _ in range(200):
             d = draw_episode(paper_cfg, rng, s_c)
-            assert r.gravity[0] * 9.81 <= d.gravity <= r.gravity[1] * 9.81
+            g = paper_cfg.gravity
+            assert r.gravity[0] * g <= d.gravity <= r.gravity[1] * g
             assert 0.5 <= d.torque_scale <= 2.0
             assert 1.0 - s_c / 4.0 <= d.k_damp <= 1.0
             assert 0.00225 <= d.control_dt <= 0.00275
@@ -52,8 +53,8 @@ def test_one_axis_commands_move_along_one_axis_at_a_time():
 
 def test_randomisation_off_gives_the_nominal_episode(default_cfg):
     d = draw_episode(default_cfg, np.random.default_rng(0), 1.0)
-    assert d.gravity == 9.81 and d.torque_scale == 1.0 and d.k_damp == 1.0
-    assert d.control_dt == 0.0025 and d.robot.digest() == default_cfg.robot.digest()
+    assert d.gravity == default_cfg.gravity and d.torque_scale == 1.0 and d.k_damp == 1.0
+    assert d.control_dt == default_cfg.control_dt and d.robot.digest() == default_cfg.robot.digest()
 
 
 def test_noise_has_the_papers_standard_deviations(paper_cfg):

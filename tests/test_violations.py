@@ -60,12 +60,16 @@ def test_eta_flags_use_the_eta_limits_not_the_kappa_ones():
 def _direct_rates() -> dict[str, float]:
     """The trot in the environment, counted straight from info["costs"]."""
     plain = resolved(compose("gen_reference", list(COMMON)))
-    steps = int(round(SECONDS / 0.0025))
-    plain["task"]["max_episode_steps"] = steps + 1
     cfg = env_config(plain)
+    steps = int(round(SECONDS / cfg.control_dt))
+    plain["task"]["max_episode_steps"] = steps + 1
     env = make_vector_env(ENVS, plain)
     trot = TrotController(
-        cfg.robot, ENVS, cfg.control_dt, cfg.kp, TrotParams.from_config(plain["controller"])
+        cfg.robot,
+        ENVS,
+        cfg.control_dt,
+        cfg.kp,
+        TrotParams.from_config(plain["controller"]),
     )
     obs, _ = env.reset(seed=0, options={"command": np.tile([0.5, 0.0, 0.0], (ENVS, 1))})
     costs = []

@@ -31,6 +31,7 @@ from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names
 from gcpo_cli.rl.checkpoint import build_policy, save_checkpoint
 from gcpo_cli.rl.evaluation import EvalParams, PeriodicEvaluation
+from gcpo_cli.runs import stream_seed
 from gcpo_cli.stage import resolved
 
 
@@ -121,7 +122,7 @@ def main() -> None:
     )
     plain = resolved(composed)
     t, a = composed.train, composed.algo
-    env = GcpoVecEnv(plain, int(t.num_envs), int(t.workers), args.seed * 100_003)
+    env = GcpoVecEnv(plain, int(t.num_envs), int(t.workers), stream_seed(args.seed, 0))
     cfg = {
         "num_steps_per_env": int(t.n_steps),
         "save_interval": 10**9,

@@ -16,15 +16,16 @@ import numpy as np
 from gcpo_cli.actuator.analytic import IdealPD, SeaDrive, SeaParams
 from gcpo_cli.actuator.checks import check
 from gcpo_cli.errors import require
-from gcpo_cli.robot.description import RobotDescription
+from gcpo_cli.robot.description import TUNED_GRAVITY, RobotDescription
 from gcpo_cli.robot.kinematics import Geometry, foot_jacobians
 
 
 def stance_gravity_torque(robot: RobotDescription) -> np.ndarray:
     """Joint torques (12,) that hold the robot's weight, shared by four feet, at the nominal
-    pose: -J^T F per leg with F = m g / 4 upwards (base level)."""
+    pose: -J^T F per leg with F = m g / 4 upwards (base level), g the one the drives are tuned
+    for."""
     jac = foot_jacobians(Geometry.of([robot]), robot.nominal_q[None])[0]  # (4, 3, 3)
-    force = np.array([0.0, 0.0, robot.total_mass * 9.81 / 4])
+    force = np.array([0.0, 0.0, robot.total_mass * TUNED_GRAVITY / 4])
     return -np.einsum("lcj,c->lj", jac, force).reshape(12)
 
 

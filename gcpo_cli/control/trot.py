@@ -44,6 +44,7 @@ from gcpo_cli.control.ik import leg_ik
 from gcpo_cli.control.trot_params import TrotParams
 from gcpo_cli.env.layout import obs_slices
 from gcpo_cli.robot import RobotDescription
+from gcpo_cli.robot.description import TUNED_GRAVITY
 from gcpo_cli.robot.kinematics import Geometry, foot_jacobians, legs
 
 if TYPE_CHECKING:
@@ -86,7 +87,7 @@ class TrotController:
         self.robot, self.dt, self.kp, self.kd = robot, dt, kp, kd
         self.p = params
         self.geometry = Geometry.of([robot] * num_envs)
-        self.weight = robot.total_mass * 9.81
+        self.weight = robot.total_mass * TUNED_GRAVITY
         self._foot_centre_height = self.p.height - robot.foot_radius  # base above the foot centre
         self.nominal_xy = robot.nominal_feet[:, :2]
         self.phase = np.zeros(num_envs)

@@ -16,12 +16,22 @@ from gcpo_cli.actuator.factory import make_actuator
 from gcpo_cli.env import constraints as C
 from gcpo_cli.env import rewards as R
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, REWARD_NAMES, RHO_NAMES, EnvConfig
-from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
+from gcpo_cli.env.layout import (
+    ACTION_DIM,
+    COMMAND_DIM,
+    N_ACTION_HISTORY,
+    N_VELOCITY_HISTORY,
+    OBS_DIM,
+)
 from gcpo_cli.env.protocol import StepRecord, step_info
 from gcpo_cli.env.randomize import EpisodeDraw, StepNoise, draw_command, draw_episode
 from gcpo_cli.env.support import distance_to_support, zmp_cart_table
+from gcpo_cli.robot import FOOT_NAMES
 from gcpo_cli.rotations import euler_to_quat, matrix_to_euler, to_body
 from gcpo_cli.sim.base import SimState
+
+_N_KAPPA = len(KAPPA_NAMES)  # eta's first columns: one per kappa term, in their order
+_FALL = ETA_NAMES.index("fall")  # then the fall
 
 
 def make_sim(cfg: EnvConfig, num_envs: int):
@@ -29,7 +39,10 @@ def make_sim(cfg: EnvConfig, num_envs: int):
     if cfg.backend == "mujoco":
         from gcpo_cli.sim.mujoco_sim import MuJoCoSim
 
-        return MuJoCoSim(num_envs, cfg.robot, cfg.foot_friction, cfg.ground_friction)
+        time_step = cfg.control_dt / cfg.substeps  # until a reset sets each instance's own
+        return MuJoCoSim(
+            num_envs, cfg.robot, cfg.foot_friction, cfg.ground_friction, cfg.gravity, time_step
+        )
     from gcpo_cli.sim.pybullet_sim import PyBulletSim
 
     return PyBulletSim(num_envs, cfg.robot, cfg.foot_friction, cfg.ground_friction)
@@ -82,18 +95,18 @@ class BatchedANYmalEnv(VectorEnv):
         n = num_envs
         self.draws: list[EpisodeDraw | None] = [None] * n
         self._gravity, self._torque_scale, self._k_damp, self._dt = (np.ones(n) for _ in range(4))
-        self.command = np.zeros((n, 3))
+        self.command = np.zeros((n, COMMAND_DIM))
         self._nominal_feet = np.tile(cfg.robot.nominal_feet, (n, 1, 1))
         self._foot_radius = np.full(n, cfg.robot.foot_radius)
-        self._action_hist = np.zeros((n, 4, 12))
-        self._qd_hist = np.zeros((n, 3, 12))
-        self._filtered = np.zeros((n, 12))
-        self._q_prev = np.zeros((n, 12))
-        self._foot_vel_prev = np.zeros((n, 4, 3))
+        self._action_hist = np.zeros((n, N_ACTION_HISTORY, ACTION_DIM))
+        self._qd_hist = np.zeros((n, N_VELOCITY_HISTORY, ACTION_DIM))
+        self._filtered = np.zeros((n, ACTION_DIM))
+        self._q_prev = np.zeros((n, ACTION_DIM))
+        self._foot_vel_prev = np.zeros((n, len(FOOT_NAMES), 3))
         self._com_vel_prev = np.zeros((n, 3))
         self._cost_prev = np.zeros((n, len(KAPPA_NAMES)))
         self.steps = np.zeros(n, dtype=np.int64)
-        self.torque = np.zeros((n, 12))
+        self.torque = np.zeros((n, ACTION_DIM))
         self.state: SimState | None = None
 
     # -- curriculum --------------------------------------------------------------------------
@@ -106,7 +119,7 @@ class BatchedANYmalEnv(VectorEnv):
 
     def set_command(self, command: np.ndarray) -> None:
         """Replace the commanded velocity (N, 3) mid-episode: forward, lateral, yaw rate."""
-        self.command[:] = np.asarray(command, dtype=float).reshape(self.num_envs, 3)
+        self.command[:] = np.asarray(command, dtype=float).reshape(self.num_envs, COMMAND_DIM)
 
     def hang(self, env_ids: np.ndarray, height: float) -> None:
         """Lift the bases by ``height`` and hold them there, legs free (a test rig); the next
@@ -167,7 +180,7 @@ class BatchedANYmalEnv(VectorEnv):
         self.sim.set_time_step(ids, self._dt[ids] / self.cfg.substeps)
         zeros = np.zeros((k, 3))
         self.sim.reset_state(
-            ids, base_pos, euler_to_quat(zeros), zeros, zeros, q0, np.zeros((k, 12))
+            ids, base_pos, euler_to_quat(zeros), zeros, zeros, q0, np.zeros((k, ACTION_DIM))
         )
         if self.state is None or len(ids) == self.num_envs:
             self.state = self.sim.read()
@@ -322,7 +335,7 @@ class BatchedANYmalEnv(VectorEnv):
         eta = np.zeros((self.num_envs, len(ETA_NAMES)), dtype=bool)
         if con.eta_enabled:
             checked = (self.steps > con.eta_grace_steps)[:, None]
-            eta[:, :5] = checked & np.stack(
+            eta[:, :_N_KAPPA] = checked & np.stack(
                 [
                     C.eta_joint_speed(s.qd, con.eta.joint_speed),
                     C.eta_joint_acceleration(qdd, con.eta.joint_acceleration),
@@ -332,7 +345,7 @@ class BatchedANYmalEnv(VectorEnv):
                 ],
                 axis=1,
             )
-        eta[:, 5] = (s.base_pos[:, 2] < cfg.fall_min_height) | (
+        eta[:, _FALL] = (s.base_pos[:, 2] < cfg.fall_min_height) | (
             np.abs(rpy[:, :2]) > cfg.fall_max_tilt
         ).any(axis=1)
         return reward, terms, costs, eta

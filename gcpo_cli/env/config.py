@@ -18,7 +18,7 @@ from gcpo_cli.errors import require
 from gcpo_cli.robot import RobotDescription
 
 KAPPA_NAMES = ("joint_speed", "joint_acceleration", "foot_region", "zmp", "foot_contacts")
-ETA_NAMES = ("joint_speed", "joint_acceleration", "foot_region", "zmp", "foot_contacts", "fall")
+ETA_NAMES = (*KAPPA_NAMES, "fall")  # a terminal check per kappa term, then the fall
 REWARD_NAMES = (
     "linear_velocity",
     "angular_velocity",

@@ -17,6 +17,7 @@ OBS_BLOCKS: tuple[tuple[str, int], ...] = (
 )
 OBS_DIM = sum(size for _, size in OBS_BLOCKS)
 ACTION_DIM = len(JOINT_NAMES)
+COMMAND_DIM = dict(OBS_BLOCKS)["command"]
 N_ACTION_HISTORY = 4
 N_VELOCITY_HISTORY = 3
 

@@ -43,7 +43,7 @@ def draw_episode(cfg: EnvConfig, rng: np.random.Generator, noise_scale: float) -
     control_dt = _uniform(rng, r.control_dt, cfg.control_dt)
     command = draw_command(cfg, rng)
     noise = cfg.initial_joint_noise
-    q0 = robot.nominal_q + rng.uniform(-noise, noise, 12)
+    q0 = robot.nominal_q + rng.uniform(-noise, noise, ACTION_DIM)
     return EpisodeDraw(robot, gravity, torque_scale, k_damp, control_dt, command, q0)
 
 

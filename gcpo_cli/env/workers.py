@@ -22,7 +22,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from gcpo_cli.env.batched import action_space, observation_space
 from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, EnvConfig
-from gcpo_cli.env.layout import ACTION_DIM
+from gcpo_cli.env.layout import ACTION_DIM, COMMAND_DIM
 from gcpo_cli.env.protocol import FINAL, INFO, STEP, Field, reward_term_names
 from gcpo_cli.errors import RunFailure
 
@@ -228,7 +228,7 @@ class ProcessVectorEnv(VectorEnv):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         command = None if not options else options.get("command")
         if command is not None:
-            command = np.asarray(command, dtype=float).reshape(self.num_envs, 3)
+            command = np.asarray(command, dtype=float).reshape(self.num_envs, COMMAND_DIM)
         self._call("reset", (seed, command))
         return self._table[:, self._cols["obs"]].astype(np.float32), {}
 
@@ -258,7 +258,7 @@ class ProcessVectorEnv(VectorEnv):
         self._call("curriculum", (noise_scale, reward_scale))
 
     def set_command(self, command: np.ndarray) -> None:
-        self._call("command", np.asarray(command, dtype=float).reshape(self.num_envs, 3))
+        self._call("command", np.asarray(command, dtype=float).reshape(self.num_envs, COMMAND_DIM))
 
     def push(self, env_ids: np.ndarray, force: np.ndarray, duration: np.ndarray) -> None:
         """Push the listed bases (global indices) with world forces (k, 3) N for (k,) s."""

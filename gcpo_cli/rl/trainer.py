@@ -36,6 +36,7 @@ from gcpo_cli.rl.guided import (
 from gcpo_cli.rl.policy import ActorCritic
 from gcpo_cli.rl.ppo import PPOParams, backtrack, constraint_surrogate, update
 from gcpo_cli.rl.storage import Rollout, make_batch
+from gcpo_cli.runs import stream_seed
 
 
 @dataclass(frozen=True)
@@ -145,7 +146,7 @@ class Trainer:
     # -- PolicyOptimization -------------------------------------------------------------------
     def _start_episodes(self) -> np.ndarray:
         """Reset every environment: at a run's (or a resumed run's) first rollout only."""
-        obs, _ = self.env.reset(seed=self.seed * 100_003 + self.iteration)
+        obs, _ = self.env.reset(seed=stream_seed(self.seed, self.iteration))
         self._length[:], self._return[:], self._discount[:] = 0.0, 0.0, 1.0
         self._noise = self._draw_noise(torch.zeros_like(self._noise), np.ones(len(obs), bool))
         return obs

@@ -54,6 +54,12 @@ class Leg:
     adapter_in_shank: np.ndarray
 
 
+# m/s^2: the g that the trot's stance forces and the drives' gravity feed-forward are tuned for
+# (sim.gravity's default). Not sim.gravity itself: evaluate's gravity scenario changes that and,
+# as the paper's test has it, retunes neither.
+TUNED_GRAVITY = 9.81
+
+
 @dataclass(frozen=True)
 class RobotDescription:
     """The robot the simulators build. ``spec`` holds the LF figures from ``conf/robot``."""

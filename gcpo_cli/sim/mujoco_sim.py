@@ -21,16 +21,25 @@ class MuJoCoSim:
     """A batch of MuJoCo worlds stepped one after another in this process."""
 
     def __init__(
-        self, num_envs: int, robot: RobotDescription, foot_friction: float, ground_friction: float
+        self,
+        num_envs: int,
+        robot: RobotDescription,
+        foot_friction: float,
+        ground_friction: float,
+        gravity: float,
+        time_step: float,
     ) -> None:
+        """``gravity`` (m/s^2, downwards) and ``time_step`` (s) hold until ``set_gravity`` and
+        ``set_time_step`` give an instance its own."""
         self.num_envs = num_envs
         self._friction = (foot_friction, ground_friction)
+        self._nominal = (time_step, gravity)  # written into every model's MJCF
         self._xml: dict[str, str] = {}
         self._models: list[mujoco.MjModel | None] = [None] * num_envs
         self._data: list[mujoco.MjData | None] = [None] * num_envs
         self._geometry = kinematics.Geometry.of([robot] * num_envs)
-        self._gravity = np.tile([0.0, 0.0, -9.81], (num_envs, 1))
-        self._dt = np.full(num_envs, 0.0025)
+        self._gravity = np.tile([0.0, 0.0, -gravity], (num_envs, 1))
+        self._dt = np.full(num_envs, time_step)
         self._push_force = np.zeros((num_envs, 3))
         self._push_left = np.zeros(num_envs)
         self._held: dict[int, np.ndarray] = {}  # env -> base qpos to hold
@@ -40,7 +49,7 @@ class MuJoCoSim:
         for i, robot in zip(env_ids, robots, strict=True):
             key = robot.digest()
             if key not in self._xml:
-                self._xml[key] = to_mjcf(robot, *self._friction, 0.0025, 9.81)
+                self._xml[key] = to_mjcf(robot, *self._friction, *self._nominal)
             model = mujoco.MjModel.from_xml_string(self._xml[key])
             model.opt.gravity[:] = self._gravity[i]
             model.opt.timestep = self._dt[i]
