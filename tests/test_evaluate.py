@@ -187,7 +187,7 @@ def test_control_rate_queries_the_agent_every_kth_step_and_holds_its_action():
         np.array([0]),
         np.array([0]),
         cfg,
-        lambda n: Counting(),
+        lambda n, env: Counting(),
         2,
         0.0025,
         1,

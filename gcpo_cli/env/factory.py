@@ -23,18 +23,7 @@ def env_config(cfg: Mapping | EnvConfig | None = None, overrides: Sequence[str] 
     return EnvConfig.from_config(cfg)
 
 
-def plain_config(cfg: Mapping | None, overrides: Sequence[str] = ()) -> dict:
-    """The composed config as a plain dict, picklable for worker processes."""
-    if cfg is None:
-        from gcpo_cli.config import compose
-
-        cfg = compose("env_info", overrides)
-    if isinstance(cfg, DictConfig):
-        return OmegaConf.to_container(cfg, resolve=True)
-    return dict(cfg)
-
-
-def make_env(cfg: Mapping | None = None, overrides: Sequence[str] = (), **kwargs):
+def make_env(cfg: Mapping | EnvConfig | None = None, overrides: Sequence[str] = (), **kwargs):
     """One environment (``gymnasium.make``)."""
     from gcpo_cli.env.single import ANYmalVelocityEnv
 
@@ -42,9 +31,15 @@ def make_env(cfg: Mapping | None = None, overrides: Sequence[str] = (), **kwargs
 
 
 def make_vector_env(
-    num_envs: int = 1, cfg: Mapping | None = None, overrides: Sequence[str] = (), workers: int = 1
+    num_envs: int = 1,
+    cfg: Mapping | EnvConfig | None = None,
+    overrides: Sequence[str] = (),
+    workers: int = 1,
 ):
-    """``num_envs`` environments, batched in this process or spread over ``workers`` processes."""
+    """``num_envs`` environments, batched in this process or spread over ``workers`` processes.
+
+    A stage passes the :class:`EnvConfig` it parsed; a mapping is parsed here, once, and the
+    workers get the parsed object (pickled), not the config to parse again."""
     require(isinstance(num_envs, int) and num_envs >= 1, "num_envs", num_envs, "an integer >= 1")
     require(
         isinstance(workers, int) and 1 <= workers <= num_envs,
@@ -52,12 +47,11 @@ def make_vector_env(
         workers,
         f"an integer in [1, num_envs={num_envs}]",
     )
+    env_cfg = env_config(cfg, overrides)  # checked here, before any worker starts
     if workers == 1:
         from gcpo_cli.env.batched import BatchedANYmalEnv
 
-        return BatchedANYmalEnv(env_config(cfg, overrides), num_envs)
+        return BatchedANYmalEnv(env_cfg, num_envs)
     from gcpo_cli.env.workers import ProcessVectorEnv
 
-    plain = plain_config(cfg, overrides)
-    env_config(plain)  # validate here, before any worker starts
-    return ProcessVectorEnv(plain, num_envs, workers)
+    return ProcessVectorEnv(env_cfg, num_envs, workers)

@@ -112,10 +112,9 @@ def _serve(shard: _Shard, command: str, payload: Any) -> Any:
     raise ValueError(f"unknown worker command '{command}'")
 
 
-def _worker(conn: Connection, plain_cfg: dict, rows: slice, total: int, shm_names: tuple) -> None:
+def _worker(conn: Connection, cfg: EnvConfig, rows: slice, total: int, shm_names: tuple) -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle (it saves)
-    cfg = EnvConfig.from_config(plain_cfg)
     _, width = _columns(reward_term_names(cfg))
     act_shm, res_shm = SharedMemory(shm_names[0]), SharedMemory(shm_names[1])
     shard = _Shard(
@@ -155,8 +154,8 @@ class ProcessVectorEnv(VectorEnv):
     cost_names = KAPPA_NAMES
     eta_names = ETA_NAMES
 
-    def __init__(self, plain_cfg: dict, num_envs: int, workers: int) -> None:
-        cfg = EnvConfig.from_config(plain_cfg)
+    def __init__(self, cfg: EnvConfig, num_envs: int, workers: int) -> None:
+        """``cfg`` goes to each worker pickled: parsed and checked once, by the caller."""
         self.num_envs = num_envs
         self.single_observation_space = observation_space()
         self.single_action_space = action_space(cfg)
@@ -180,7 +179,7 @@ class ProcessVectorEnv(VectorEnv):
             parent, child = ctx.Pipe()
             rows = slice(int(bounds[w]), int(bounds[w + 1]))
             proc = ctx.Process(
-                target=_worker, daemon=True, args=(child, plain_cfg, rows, num_envs, shm_names)
+                target=_worker, daemon=True, args=(child, cfg, rows, num_envs, shm_names)
             )
             proc.start()
             child.close()

@@ -29,7 +29,7 @@ def per_term(
     {"stand", "trot"} at ``command``; ``falls`` counts the episodes that ended."""
     plain = {**plain, "task": {**plain["task"], "max_episode_steps": 10**7, "resample_s": None}}
     cfg = env_config(plain)
-    env = make_vector_env(num_envs, plain)
+    env = make_vector_env(num_envs, cfg)
     trot = TrotController.for_env(cfg, num_envs, TrotParams.from_config(plain["controller"]))
     commands = np.tile(command, (num_envs, 1))
     obs, _ = env.reset(seed=seed, options={"command": commands})

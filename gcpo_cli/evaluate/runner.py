@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gcpo_cli.env.config import ETA_NAMES
-from gcpo_cli.env.factory import make_vector_env
+from gcpo_cli.env.config import ETA_NAMES, EnvConfig
+from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_slices
 from gcpo_cli.evaluate.scenario import Perturbation, Scenario, push_force
 
@@ -63,7 +63,7 @@ def run_batch(
     variant_ids: np.ndarray,
     replicas: np.ndarray,
     plain: dict,
-    make_agent: Callable[[int], object],
+    make_agent: Callable[[int, EnvConfig], object],
     decimation: int,
     dt: float,
     workers: int,
@@ -73,9 +73,9 @@ def run_batch(
     n = len(variant_ids)
     # the scenario sets the commands: a task that resamples them mid-episode would replace them
     task = {**plain["task"], "max_episode_steps": scenario.steps + 1, "resample_s": None}
-    plain = {**plain, "task": task}
-    env = make_vector_env(n, plain, workers=min(workers, n))
-    agent = make_agent(n)
+    env_cfg = env_config({**plain, "task": task})
+    env = make_vector_env(n, env_cfg, workers=min(workers, n))
+    agent = make_agent(n, env_cfg)
     rng = np.random.default_rng(seed)
     mine = [variants[v] for v in variant_ids]
     delay = DelayLine(np.array([p.delay_ms for p in mine]), dt, rng)

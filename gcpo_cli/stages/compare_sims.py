@@ -103,7 +103,7 @@ def _train(cfg: DictConfig, v: dict, out: Path, advance) -> dict:
     """PPO on one simulator x actuator model; writes its run folder, returns its figures."""
     c = cfg.compare
     env_cfg = env_config(v["config"])
-    env = ForwardSprint(make_vector_env(int(c.num_envs), v["config"], workers=int(c.workers)))
+    env = ForwardSprint(make_vector_env(int(c.num_envs), env_cfg, workers=int(c.workers)))
     trainer = make_trainer(cfg, env, env_cfg, int(c.n_steps))
     steps = [Step("ppo", "a", k, 0.0) for k in range(int(c.iterations))]
     runner = Runner(trainer, steps, out)
@@ -116,7 +116,7 @@ def _train(cfg: DictConfig, v: dict, out: Path, advance) -> dict:
     arch = policy_arch(cfg, env)
     save_checkpoint(out / "policy.pt", trainer.state_dict(), arch, v["config"], info)
 
-    gait_env = ForwardSprint(make_vector_env(int(c.gait.num_envs), v["config"]))
+    gait_env = ForwardSprint(make_vector_env(int(c.gait.num_envs), env_cfg))
     try:
         steps = max(2, round(float(c.gait.seconds) / env_cfg.control_dt))
         trace = run_policy(trainer.policy.eval(), gait_env, steps, int(cfg.seed))

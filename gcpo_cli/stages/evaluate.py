@@ -248,10 +248,10 @@ def _run_scenario(
             seed = job.seed * 1000 + batch_no
             batch_no += 1
 
-            def make_agent(n: int, decim: int = decim, env_plain: dict = env_plain):
+            def make_agent(n: int, env: EnvConfig, decim: int = decim):
                 if agent == "policy":
                     return PolicyAgent(job.payload)
-                return TrotAgent(env_config(env_plain), n, dt * decim, job.trot_params)
+                return TrotAgent(env, n, dt * decim, job.trot_params)
 
             batch = run_batch(
                 scenario,

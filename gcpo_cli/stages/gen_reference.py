@@ -153,10 +153,11 @@ def run(cfg: DictConfig) -> None:
     dt = env_cfg.control_dt
     segments = schedule(cfg, dt, np.random.default_rng(cfg.seed))
     # episodes never hit the time limit inside the schedule, whose commands are not resampled
-    plain["task"]["max_episode_steps"] = sum(s.steps for s in segments) + 1
-    plain["task"]["resample_s"] = None
+    steps = sum(s.steps for s in segments) + 1
+    plain["task"]["max_episode_steps"], plain["task"]["resample_s"] = steps, None  # the sidecar's
+    env_cfg = dataclasses.replace(env_cfg, max_episode_steps=steps, resample_steps=None)
     n = g.num_envs
-    env = make_vector_env(n, plain, workers=g.workers)
+    env = make_vector_env(n, env_cfg, workers=g.workers)
     trot = TrotController.for_env(env_cfg, n, TrotParams.from_config(cfg.controller))
     noise = NoiseInjector(_action_noise(cfg), n, int(cfg.seed))
     log = _Log(n)

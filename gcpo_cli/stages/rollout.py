@@ -56,7 +56,7 @@ def run(cfg: DictConfig) -> None:
     r = cfg.rollout
     env_cfg = env_config(resolved(cfg))
     steps = int(round(r.duration_s / env_cfg.control_dt))
-    env = make_vector_env(r.num_envs, resolved(cfg), workers=r.workers)
+    env = make_vector_env(r.num_envs, env_cfg, workers=r.workers)
     if r.controller == "stand":
         controller = StandController(
             env_cfg.robot.nominal_q, r.num_envs, env_cfg.control_dt, r.integral_gain

@@ -14,9 +14,9 @@ import pytest
 from faultlib import TRAIN, error_lines, popen
 
 from gcpo_cli.config import compose
+from gcpo_cli.env.factory import env_config
 from gcpo_cli.env.workers import ProcessVectorEnv, WorkerError
 from gcpo_cli.rl.checkpoint import load_checkpoint
-from gcpo_cli.stage import resolved
 
 
 def _worker_pids(parent: int) -> list[int]:
@@ -77,8 +77,8 @@ def test_killed_worker_stops_training_with_a_message_and_the_last_good_checkpoin
 
 
 def test_a_worker_whose_simulator_raises_is_reported_not_hung_on():
-    plain = resolved(compose("env_info", ["actuator=pd"]))
-    env = ProcessVectorEnv(plain, num_envs=4, workers=2)  # rows 2-3 live in worker 1
+    cfg = env_config(compose("env_info", ["actuator=pd"]))
+    env = ProcessVectorEnv(cfg, num_envs=4, workers=2)  # rows 2-3 live in worker 1
     try:
         env.reset(seed=0)
         with pytest.raises(WorkerError, match=r"worker 1 .* failed during 'push': \w+Error"):
@@ -93,9 +93,9 @@ def test_a_worker_killed_between_calls_is_reported_at_the_next_send():
     """The race behind a once-flaky test: the worker dies after its last reply, before the
     parent's next command. Sending to its closed pipe raised a BrokenPipeError traceback; it is
     the same WorkerError as a death seen while waiting, whatever the command."""
-    plain = resolved(compose("env_info", ["actuator=pd"]))
+    cfg = env_config(compose("env_info", ["actuator=pd"]))
     for call in ("set_curriculum", "step", "reset"):
-        env = ProcessVectorEnv(plain, num_envs=2, workers=2)
+        env = ProcessVectorEnv(cfg, num_envs=2, workers=2)
         try:
             env.reset(seed=0)
             proc = env._procs[0]
