@@ -3,7 +3,9 @@
 The Typer command hands its arguments to Hydra untouched (overrides, ``-m``, ``--cfg job``,
 launchers). Before Hydra creates a run directory, the same overrides are composed once with
 the Compose API and checked, so that an unknown option or an out-of-range value gets one line
-naming the key and what was accepted, exit code 2, and leaves no output behind.
+naming the key and what was accepted, exit code 2, and leaves no output behind. A job whose
+config was checked there is not checked again; only a sweep's grid points beyond those composed
+(see :func:`_sweep_points`) are checked inside their job.
 """
 
 from __future__ import annotations
@@ -128,11 +130,13 @@ def run_stage(
         check_shared_data(configs)
     except GcpoError as exc:
         fail(str(exc), exc.exit_code)
+    checked = {OmegaConf.to_yaml(cfg) for cfg in configs}
 
     @hydra.main(config_path=str(config_dir()), config_name=config_name, version_base="1.3")
     def _app(job_cfg: DictConfig) -> None:
         try:
-            validate(job_cfg)
+            if OmegaConf.to_yaml(job_cfg) not in checked:  # a grid point not composed above
+                validate(job_cfg)
             task(job_cfg)
         except GcpoError as exc:
             fail(str(exc), exc.exit_code)
