@@ -58,6 +58,23 @@ def test_gen_reference_writes_a_dataset_that_reloads(smoke_dataset, default_cfg)
     assert 0.0 < segment["rms_forward_settled"] < 0.2
 
 
+def test_an_unchanged_dataset_is_read_once(smoke_dataset, default_cfg, tmp_path, monkeypatch):
+    """train checks its dataset before Hydra starts the job, then trains on it: one read."""
+    path = tmp_path / "copy.parquet"
+    source = smoke_dataset / "data" / "reference" / "smoke.parquet"
+    path.write_bytes(source.read_bytes())
+    path.with_suffix(".json").write_bytes(source.with_suffix(".json").read_bytes())
+    reads = []
+    real = pd.read_parquet
+    monkeypatch.setattr(pd, "read_parquet", lambda p, **kw: reads.append(p) or real(p, **kw))
+    digest = default_cfg.robot.digest()
+    first, again = load_dataset(path, digest), load_dataset(path, digest)
+    assert len(reads) == 1 and first[0] is again[0] and not first[0].flags.writeable
+    table = real(path)
+    table.iloc[:-1].to_parquet(path)  # rewritten: read (and checked) afresh
+    assert len(load_dataset(path, digest)[0]) == len(table) - 1 and len(reads) == 2
+
+
 def test_layout_and_robot_mismatch_are_refused(smoke_dataset, default_cfg, tmp_path):
     path = smoke_dataset / "data" / "reference" / "smoke.parquet"
     table = pd.read_parquet(path)

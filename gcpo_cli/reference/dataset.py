@@ -12,6 +12,7 @@ fails with a message instead of silently training on the wrong numbers.
 
 from __future__ import annotations
 
+import functools
 import json
 from pathlib import Path
 
@@ -45,7 +46,11 @@ def write_dataset(path: Path, table: pd.DataFrame, sidecar: dict) -> None:
 def load_dataset(path: str | Path, robot_digest: str) -> tuple[np.ndarray, np.ndarray, dict]:
     """(observations (T, 109), labels a* (T, 12), sidecar), checked against the environment.
     The sidecar gets ``episode_keys`` (T,): one integer per (env, episode), so that a held-out
-    split can keep whole episodes apart."""
+    split can keep whole episodes apart, and ``since_start`` (T,) (:func:`steps_since_start`).
+
+    The arrays are read-only: ``gcpo train`` checks its dataset before Hydra starts the job and
+    then trains on it, and that second load of unchanged files (same size and modification time)
+    returns the first's arrays instead of reading and checking the parquet again."""
     path = Path(path)
     if not path.is_file():
         raise GcpoError(
@@ -54,6 +59,18 @@ def load_dataset(path: str | Path, robot_digest: str) -> tuple[np.ndarray, np.nd
     meta_path = path.with_suffix(".json")
     if not meta_path.is_file():
         raise GcpoError(f"reference dataset '{path}' has no sidecar '{meta_path.name}'")
+    stamps = tuple((f.stat().st_size, f.stat().st_mtime_ns) for f in (path, meta_path))
+    obs, actions, meta = _read(path, path.resolve(), robot_digest, stamps)
+    return obs, actions, dict(meta)
+
+
+@functools.lru_cache(maxsize=1)
+def _read(
+    path: Path, resolved: Path, robot_digest: str, stamps: tuple
+) -> tuple[np.ndarray, np.ndarray, dict]:
+    """The load and its checks, cached by the files' identity (``resolved``, ``stamps``);
+    ``path`` as the user gave it names the dataset in errors."""
+    meta_path = path.with_suffix(".json")
     try:
         meta = json.loads(meta_path.read_text())
         table = pd.read_parquet(path)
@@ -84,6 +101,8 @@ def load_dataset(path: str | Path, robot_digest: str) -> tuple[np.ndarray, np.nd
     keys = table["env"].to_numpy(np.int64) * 1_000_000 + table["episode"].to_numpy(np.int64)
     meta["episode_keys"] = keys
     meta["since_start"] = steps_since_start(table, keys)
+    for array in (obs, actions, meta["episode_keys"], meta["since_start"]):
+        array.setflags(write=False)  # shared by every caller of the cached load
     return obs, actions, meta
 
 

@@ -75,7 +75,7 @@ def validate(cfg: DictConfig) -> None:
     if cfg.resume is not None:
         require(Path(str(cfg.resume)).is_dir(), "resume", cfg.resume, "a train run directory")
     cfg = _config(cfg)
-    env_config(resolved(cfg))
+    env = env_config(resolved(cfg))
     t = cfg.train
     require_batch(t, "train")
     require(isinstance(t.n_steps, int) and t.n_steps >= 1, "train.n_steps", t.n_steps, ">= 1")
@@ -89,7 +89,7 @@ def validate(cfg: DictConfig) -> None:
     eval_params(cfg)
     validate_algo(cfg)
     if cfg.algo.name == "gcpo":
-        load_dataset(t.reference, env_config(resolved(cfg)).robot.digest())
+        load_dataset(t.reference, env.robot.digest())
 
 
 def run(cfg: DictConfig) -> None:
@@ -101,7 +101,7 @@ def run(cfg: DictConfig) -> None:
     env_cfg = env_config(plain)
     t = cfg.train
     save_config(cfg, out)
-    env = make_vector_env(int(t.num_envs), plain, workers=int(t.workers))
+    env = make_vector_env(int(t.num_envs), env_cfg, workers=int(t.workers))
     trainer = make_trainer(cfg, env, env_cfg, int(t.n_steps))
     rows: list[dict] = []
     if cfg.resume is not None:
