@@ -180,6 +180,8 @@ def test_control_rate_queries_the_agent_every_kth_step_and_holds_its_action():
         None,
         1.0,
         (),
+        "forward",
+        (),
     )
     batch = run_batch(
         scenario,

@@ -15,6 +15,7 @@ episodes: 4                # 4 x 75 s = 5 minutes of data
 grid: {}
 trace_episodes: null       # every episode's trace is kept (the KDE plots need them)
 extras: [torque_by_velocity]  # torque_by_velocity.csv (gcpo_cli/evaluate/extras.py)
+figures: constraints       # violation and eta rates, fewest stance legs, summed torque, falls
 paper:
   violation_pct_joint_speed: "0.00119 (RaiSim), 0.0196 (robot)"
   violation_pct_joint_acceleration: "0.00178 (RaiSim), 0.0490 (robot)"

@@ -6,5 +6,6 @@ schedule:
   - {command: [0.5, 0.0, 0.0], duration_s: 10.0}
 episodes: 4
 grid: {control_hz: [200.0]}
+figures: forward           # rms_forward at 0.5 m/s and falls, at the headline point
 paper:
   rms_forward: "works (no figure)"

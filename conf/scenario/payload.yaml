@@ -5,4 +5,5 @@ schedule:
   - {command: [0.5, 0.0, 0.0], duration_s: 10.0}
 episodes: 4
 grid: {payload: [0.1]}
+figures: forward           # rms_forward at 0.5 m/s and falls, at the headline point
 paper: {}

@@ -13,5 +13,6 @@ grid:
   push_deg: [0.0, 90.0, 180.0, 270.0]
 headline: {push_n: 100.0, push_s: 1.0}
 extras: [push_survival]    # push_survival.csv, and the printed table (gcpo_cli/evaluate/extras.py)
+figures: push              # survival at the headline push, force x duration cells survived
 paper:
   survival_100n_1s: "recovers (Gazebo)"

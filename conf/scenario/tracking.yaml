@@ -11,4 +11,5 @@ schedule:
   - {command: [0.0, 0.0, 0.5], duration_s: 5.0}
 episodes: 8
 grid: {}
+figures: per_command       # each command's RMS on its axis, falls, contact and violation rates
 paper: {}

@@ -6,5 +6,6 @@ schedule:
 episodes: 4
 grid: {weak_joint: [LF_KFE, RH_HFE]}
 headline: {weak_joint: LF_KFE}
+figures: forward           # rms_forward at 0.5 m/s and falls, at the headline point
 paper:
   rms_forward: "0.1975 (real robot)"

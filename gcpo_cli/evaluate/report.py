@@ -3,6 +3,7 @@ side (``scenario=all``)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -11,7 +12,8 @@ from rich.table import Table
 
 from gcpo_cli.env.config import KAPPA_NAMES
 from gcpo_cli.env.violations import ETA_JOINT_TERMS
-from gcpo_cli.evaluate.scenario import Scenario
+from gcpo_cli.errors import require
+from gcpo_cli.evaluate.scenario import Perturbation, Scenario
 
 FORWARD = (0.5, 0.0, 0.0)  # the paper's protocol: 0.5 m/s forward for 10 s
 
@@ -41,43 +43,87 @@ def headline(scenario: Scenario, summary: pd.DataFrame, variants: pd.DataFrame) 
 
 
 def _headline(scenario: Scenario, summary: pd.DataFrame, variants: pd.DataFrame) -> dict:
-    out: dict[str, float | None] = {}
-    if scenario.name == "tracking":
-        for k, seg in enumerate(scenario.segments):
-            row = summary[summary["segment"] == k].iloc[0]
-            axis = int(np.argmax(np.abs(seg.command))) if np.any(seg.command) else 0
-            name = ("rms_forward", "rms_lateral", "rms_yaw_rate")[axis]
-            out[f"{name} @ {', '.join(f'{c:g}' for c in seg.command)}"] = float(row[name])
-        out["falls"] = int(variants["falls"].sum())
-        pooled = variants.iloc[0]
-        for key in ("two_feet_pct", *(f"violation_pct_{n}" for n in KAPPA_NAMES)):
-            out[key] = float(pooled[key])
-        return out
-    if scenario.name == "constraints":
-        pooled = variants.iloc[0]
-        keys = [f"violation_pct_{n}" for n in KAPPA_NAMES]
-        keys += [f"eta_pct_{n}" for n in ETA_JOINT_TERMS]
-        for key in (*keys, "min_stance_legs", "summed_torque_mean_nm"):
-            out[key] = pooled[key]
-        out["falls"] = int(variants["falls"].sum())
-        return out
-    chosen = _matches(variants, scenario.headline)
-    if not chosen.any():  # the command line replaced the headline's grid point
-        chosen = pd.Series(True, index=variants.index)
-    if scenario.name == "push":
-        picked = variants[chosen]
-        out["survival_100n_1s"] = float(picked["survived"].sum() / picked["episodes"].sum())
-        cells = variants.groupby(["push_n", "push_s"])[["survived", "episodes"]].sum()
-        out["cells_all_survived"] = f"{int((cells.survived == cells.episodes).sum())}/{len(cells)}"
-        return out
-    seg = _segment(scenario)
-    ids = variants.loc[chosen, "variant"]
-    rows = summary[(summary["segment"] == seg) & summary["variant"].isin(ids)]
-    out["rms_forward"] = float(rows["rms_forward"].iloc[0])
-    out["falls"] = int(variants.loc[chosen, "falls"].sum())
-    if scenario.name == "delay":
-        out["max_survived_delay_ms"] = max_survived(variants, "delay_ms")
+    out = FIGURES[scenario.figures](scenario, summary, variants)
+    for key in scenario.max_survived:
+        out[f"max_survived_{key}"] = max_survived(variants, key)
     return out
+
+
+def _chosen(scenario: Scenario, variants: pd.DataFrame) -> pd.Series:
+    """The variants at the scenario's headline grid point; all of them when the command line
+    replaced that point."""
+    chosen = _matches(variants, scenario.headline)
+    return chosen if chosen.any() else pd.Series(True, index=variants.index)
+
+
+def _per_command(scenario: Scenario, summary: pd.DataFrame, variants: pd.DataFrame) -> dict:
+    """Each command segment's RMS error on its own axis, the falls, the pooled contact and
+    violation rates (a schedule of several commands)."""
+    out: dict[str, float | None] = {}
+    for k, seg in enumerate(scenario.segments):
+        row = summary[summary["segment"] == k].iloc[0]
+        axis = int(np.argmax(np.abs(seg.command))) if np.any(seg.command) else 0
+        name = ("rms_forward", "rms_lateral", "rms_yaw_rate")[axis]
+        out[f"{name} @ {', '.join(f'{c:g}' for c in seg.command)}"] = float(row[name])
+    out["falls"] = int(variants["falls"].sum())
+    pooled = variants.iloc[0]
+    for key in ("two_feet_pct", *(f"violation_pct_{n}" for n in KAPPA_NAMES)):
+        out[key] = float(pooled[key])
+    return out
+
+
+def _constraints(scenario: Scenario, summary: pd.DataFrame, variants: pd.DataFrame) -> dict:
+    """The violation and eta rates, the fewest stance legs, the summed torque and the falls."""
+    out: dict[str, float | None] = {}
+    pooled = variants.iloc[0]
+    keys = [f"violation_pct_{n}" for n in KAPPA_NAMES]
+    keys += [f"eta_pct_{n}" for n in ETA_JOINT_TERMS]
+    for key in (*keys, "min_stance_legs", "summed_torque_mean_nm"):
+        out[key] = pooled[key]
+    out["falls"] = int(variants["falls"].sum())
+    return out
+
+
+def _push(scenario: Scenario, summary: pd.DataFrame, variants: pd.DataFrame) -> dict:
+    """The survival rate at the headline push, and how many force x duration cells every
+    episode survived."""
+    picked = variants[_chosen(scenario, variants)]
+    cells = variants.groupby(["push_n", "push_s"])[["survived", "episodes"]].sum()
+    return {
+        "survival_100n_1s": float(picked["survived"].sum() / picked["episodes"].sum()),
+        "cells_all_survived": f"{int((cells.survived == cells.episodes).sum())}/{len(cells)}",
+    }
+
+
+def _forward(scenario: Scenario, summary: pd.DataFrame, variants: pd.DataFrame) -> dict:
+    """The forward RMS error at the paper's 0.5 m/s segment and the falls, at the headline grid
+    point."""
+    chosen = _chosen(scenario, variants)
+    ids = variants.loc[chosen, "variant"]
+    rows = summary[(summary["segment"] == _segment(scenario)) & summary["variant"].isin(ids)]
+    return {
+        "rms_forward": float(rows["rms_forward"].iloc[0]),
+        "falls": int(variants.loc[chosen, "falls"].sum()),
+    }
+
+
+# how a scenario's figures are chosen: the ``figures`` key of conf/scenario/<name>.yaml
+FIGURES = {
+    "forward": _forward,
+    "per_command": _per_command,
+    "constraints": _constraints,
+    "push": _push,
+}
+
+
+def check(scenario: Scenario) -> None:
+    """Its ``figures`` and ``max_survived`` name what exists."""
+    key = f"scenarios.{scenario.name}"
+    figures = scenario.figures
+    require(figures in FIGURES, f"{key}.figures", figures, f"one of {list(FIGURES)}")
+    fields = [f.name for f in dataclasses.fields(Perturbation)]
+    bad = [k for k in scenario.max_survived if k not in fields]
+    require(not bad, f"{key}.max_survived", bad, f"grid keys among {fields}")
 
 
 def max_survived(variants: pd.DataFrame, key: str) -> float | None:

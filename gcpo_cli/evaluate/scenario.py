@@ -76,6 +76,8 @@ class Scenario:
     trace_episodes: int | None
     time_scale: float  # evaluate.duration_scale: pushes are shortened with the schedule
     extras: tuple[str, ...]  # what it adds to the common tables (gcpo_cli/evaluate/extras.py)
+    figures: str | None  # how the combined table quotes it (gcpo_cli/evaluate/report.py, FIGURES)
+    max_survived: tuple[str, ...]  # grid keys quoted as the largest value with no fall
 
     @property
     def steps(self) -> int:
@@ -186,6 +188,8 @@ def load(name: str, cfg: Mapping, perturb: Mapping, ev: Mapping, control_dt: flo
         trace_episodes=None if trace is None else int(trace),
         time_scale=scale,
         extras=tuple(cfg.get("extras") or ()),
+        figures=cfg.get("figures"),
+        max_survived=tuple(cfg.get("max_survived") or ()),
     )
 
 

@@ -87,6 +87,7 @@ def _scenarios(cfg: DictConfig, env: EnvConfig) -> dict[str, sc.Scenario]:
     }
     for scenario in found.values():
         extras.check(scenario)
+        report.check(scenario)
     return found
 
 
