@@ -14,9 +14,9 @@ import os
 import platform
 from pathlib import Path
 
-from gcpo_cli.config import compose
 from gcpo_cli.evaluate.reward_table import per_term
-from gcpo_cli.stage import resolved
+from gcpo_cli.hydra_app import resolved
+from gcpo_cli.hydra_configs import compose
 
 COMMANDS = (0.25, 0.5, 0.8)
 

@@ -11,7 +11,7 @@ from typing import Annotated
 
 import typer
 
-from gcpo_cli.stage import run_stage
+from gcpo_cli.hydra_app import run_stage
 
 app = typer.Typer(
     help="Guided Constrained Policy Optimization for a simulated ANYmal (Gangapurwala et al. 2020)."
@@ -126,8 +126,8 @@ def reproduce(
     """Run a paper experiment's stages in order (reusing any already run with the same config),
     then its plots and report.md. Extra overrides (seed=1) go to every step."""
     from gcpo_cli.errors import GcpoError
+    from gcpo_cli.hydra_app import fail
     from gcpo_cli.reproduce.driver import reproduce as run_plan
-    from gcpo_cli.stage import fail
 
     try:
         run_plan(name, store, smoke, tuple(ctx.args), dry_run)
@@ -150,8 +150,8 @@ def plot(
 ) -> None:
     """Draw one of the paper's figures from run directories (PNG/PDF + a JSON of the numbers)."""
     from gcpo_cli.errors import GcpoError
+    from gcpo_cli.hydra_app import fail
     from gcpo_cli.plot.kinds import render
-    from gcpo_cli.stage import fail
 
     target = out if out is not None else run_dirs[0] / "plots"
     try:
@@ -173,8 +173,8 @@ def export(
 ) -> None:
     """Write the policy (normaliser included) as TorchScript and ONNX for deployment."""
     from gcpo_cli.errors import GcpoError
+    from gcpo_cli.hydra_app import fail
     from gcpo_cli.rl.checkpoint import export as export_policy
-    from gcpo_cli.stage import fail
 
     target = out if out is not None else checkpoint.resolve().parent.parent
     try:

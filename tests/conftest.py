@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from gcpo_cli.config import compose
 from gcpo_cli.env.batched import BatchedANYmalEnv
 from gcpo_cli.env.factory import env_config
+from gcpo_cli.hydra_configs import compose
 
 
 @pytest.fixture(scope="session")

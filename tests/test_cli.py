@@ -114,8 +114,8 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, needle)
 
 
 def test_replay_targets_from_csv(tmp_path):
-    from gcpo_cli.config import compose
     from gcpo_cli.env.factory import env_config
+    from gcpo_cli.hydra_configs import compose
     from gcpo_cli.robot import JOINT_NAMES
 
     q0 = env_config(compose("env_info")).robot.nominal_q
@@ -169,7 +169,7 @@ def test_wheel_carries_the_configs(tmp_path):
         zf.extractall(site)
     assert "gcpo_cli/conf/rollout.yaml" in names and "gcpo_cli/conf/robot/anymal.yaml" in names
     code = (
-        "import gcpo_cli.config as c; print(c.config_dir()); "
+        "import gcpo_cli.hydra_configs as c; print(c.config_dir()); "
         "print(c.compose('rollout')['rollout']['controller'])"
     )
     res = subprocess.run(

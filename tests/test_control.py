@@ -73,9 +73,9 @@ def test_stance_forces_sum_to_the_lateral_force_and_the_yaw_moment(default_cfg):
 def test_omnidirectional_trot_turns_in_place_and_walks_sideways_on_the_drive_model():
     """The stance forces at work: on ``actuator=sea`` (k_p 48, lag) the kinematic trot alone
     turned 0.0 of a 0.5 rad/s command and rolled over at 0.5 m/s sideways."""
-    from gcpo_cli.config import compose
     from gcpo_cli.control.trot import TrotController, TrotParams
     from gcpo_cli.env.factory import env_config
+    from gcpo_cli.hydra_configs import compose
 
     cfg = compose("gen_reference", ["actuator=sea", "controller=trot_omni"])
     overrides = ("actuator=sea", "task.max_episode_steps=5000", "constraints.eta.enabled=false")
@@ -102,8 +102,8 @@ def test_swing_feedforward_lets_the_drives_follow_the_swing_path():
     """On ``actuator=sea`` (k_p 48, k_d 1, delay, 40 Hz lag) a hanging leg lags its swing path;
     the feed-forward (I q_dd + k_d q_d) / k_p takes most of that lag away (measured on the ground
     at 0.8 m/s: the hip 0.3 rad behind, the front foot landing late at ~2 m/s)."""
-    from gcpo_cli.config import compose
     from gcpo_cli.control.trot import TrotController, TrotParams
+    from gcpo_cli.hydra_configs import compose
 
     cfg = compose("gen_reference", ["actuator=sea", "controller=trot_omni"])
     env = make_batch(2, ("actuator=sea", "task.max_episode_steps=5000"), autoreset=False)
@@ -140,8 +140,8 @@ def test_omnidirectional_trot_targets_have_no_one_step_jumps_at_speed():
     """A clone learns the teacher's action from what it observes; one-step target jumps are not
     in that. Two were measured and removed: the swing path's derivatives clipped at lift-off and
     touchdown (jumps of ~5 rad), and the feed-forward switched on and off there (~0.9 rad)."""
-    from gcpo_cli.config import compose
     from gcpo_cli.control.trot import TrotController, TrotParams
+    from gcpo_cli.hydra_configs import compose
 
     cfg = compose("gen_reference", ["actuator=sea", "controller=trot_omni"])
     overrides = ("actuator=sea", "task.max_episode_steps=5000", "constraints.eta.enabled=false")

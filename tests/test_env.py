@@ -8,7 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import gcpo_cli
-from gcpo_cli.env.config import KAPPA_NAMES
+from gcpo_cli.env.settings import KAPPA_NAMES
 from tests.conftest import make_batch
 
 

@@ -13,14 +13,14 @@ import torch
 from conftest import actuator_config
 from test_cli import REPO, gcpo, run_dirs
 
-from gcpo_cli.config import compose
 from gcpo_cli.errors import GcpoError
-from gcpo_cli.evaluate import metrics, report
+from gcpo_cli.evaluate import metrics, summaries
 from gcpo_cli.evaluate.runner import DelayLine
 from gcpo_cli.evaluate.scenario import Perturbation, check, variants
+from gcpo_cli.hydra_app import resolved
+from gcpo_cli.hydra_configs import compose
 from gcpo_cli.plot.sources import evaluate_agents
 from gcpo_cli.robot import RobotDescription
-from gcpo_cli.stage import resolved
 
 SCENARIOS = (
     "tracking",
@@ -63,8 +63,8 @@ def test_torque_bins_by_measured_forward_velocity():
 
 def test_largest_survived_delay_stops_at_the_first_fall():
     frame = pd.DataFrame({"delay_ms": [0.0, 10.0, 20.0, 30.0], "falls": [0, 0, 1, 0]})
-    assert report.max_survived(frame, "delay_ms") == 10.0
-    assert report.max_survived(frame.assign(falls=[1, 0, 0, 0]), "delay_ms") is None
+    assert summaries.max_survived(frame, "delay_ms") == 10.0
+    assert summaries.max_survived(frame.assign(falls=[1, 0, 0, 0]), "delay_ms") is None
 
 
 def test_grid_expands_and_command_line_knobs_replace_their_axis():

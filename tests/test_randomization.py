@@ -6,10 +6,10 @@ import numpy as np
 import pybullet
 import pytest
 
-from gcpo_cli.config import compose
 from gcpo_cli.env.factory import env_config
 from gcpo_cli.env.randomize import StepNoise, draw_command, draw_episode
 from gcpo_cli.errors import ConfigError
+from gcpo_cli.hydra_configs import compose
 from gcpo_cli.robot.names import N_LINKS
 from tests.conftest import make_batch
 

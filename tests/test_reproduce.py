@@ -11,8 +11,8 @@ import pytest
 from omegaconf import OmegaConf
 from test_cli import gcpo
 
-from gcpo_cli.config import config_dir
 from gcpo_cli.errors import GcpoError
+from gcpo_cli.hydra_configs import config_dir
 from gcpo_cli.reproduce.driver import plan_of, reproduce
 from gcpo_cli.reproduce.plan import load, substitute
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from gcpo_cli.config import compose
 from gcpo_cli.evaluate.reward_table import per_term
-from gcpo_cli.stage import resolved
+from gcpo_cli.hydra_app import resolved
+from gcpo_cli.hydra_configs import compose
 
 
 @pytest.mark.parametrize("forward", [0.25, 0.5])

@@ -10,8 +10,8 @@ import pytest
 import torch
 from conftest import configured, make_batch
 
-from gcpo_cli.config import compose
 from gcpo_cli.env.layout import OBS_DIM
+from gcpo_cli.hydra_configs import compose
 from gcpo_cli.rl.algorithm import AlgParams, plan
 from gcpo_cli.rl.build import constraint_params
 from gcpo_cli.rl.checkpoint import build_policy, export, policy_from_checkpoint, save_checkpoint
@@ -25,7 +25,7 @@ from gcpo_cli.rl.guided import (
     imitation_loss,
 )
 from gcpo_cli.rl.ppo import PPOParams, backtrack, cost_surrogate, loss_terms, surrogate
-from gcpo_cli.rl.storage import Batch, Rollout
+from gcpo_cli.rl.storage import Rollout, SampleBatch
 from gcpo_cli.rl.storage import make_batch as make_ppo_batch
 from gcpo_cli.rl.trainer import Curriculum, Exploration, Trainer
 
@@ -75,7 +75,7 @@ def test_acppo_loss_matches_a_hand_computation():
     g = torch.Generator().manual_seed(1)
     obs = torch.randn(6, OBS_DIM, generator=g)
     actions = pi.mean(obs).detach() + 0.1 * torch.randn(6, 12, generator=g)
-    batch = Batch(
+    batch = SampleBatch(
         obs=obs,
         actions=actions,
         logp=torch.randn(6, generator=g) * 0.1 + 20.0,
@@ -456,9 +456,9 @@ def test_ar1_exploration_keeps_the_marginal_and_correlates_in_time():
 def test_periodic_evaluation_of_a_standing_policy_scores_the_commands(tmp_path):
     """A policy that holds the nominal stance stands: its settled forward RMS is the command
     itself and nothing falls."""
-    from gcpo_cli.config import compose
+    from gcpo_cli.hydra_app import resolved
+    from gcpo_cli.hydra_configs import compose
     from gcpo_cli.rl.evaluation import EvalParams, PeriodicEvaluation
-    from gcpo_cli.stage import resolved
 
     plain = resolved(compose("train", ["actuator=pd", "task=walk"]))
     commands = ((0.25, 0, 0), (0.5, 0, 0))
@@ -481,10 +481,10 @@ def test_periodic_evaluation_of_a_standing_policy_scores_the_commands(tmp_path):
 def test_periodic_evaluation_can_start_each_command_from_standing_still():
     """With stand_s the policy first sees a zero command, then the command; the RMS counts from
     settle_s after the command (a standing policy still scores the command itself)."""
-    from gcpo_cli.config import compose
     from gcpo_cli.env.layout import obs_slices
+    from gcpo_cli.hydra_app import resolved
+    from gcpo_cli.hydra_configs import compose
     from gcpo_cli.rl.evaluation import EvalParams, PeriodicEvaluation
-    from gcpo_cli.stage import resolved
 
     plain = resolved(compose("train", ["actuator=pd", "task=walk"]))
     timing = dict(seconds=0.5, settle_s=0.25, stand_s=0.25)
@@ -511,10 +511,10 @@ def test_periodic_evaluation_can_start_each_command_from_standing_still():
 
 
 def test_init_from_starts_from_a_checkpoints_policy_and_refuses_another_shape(tmp_path):
-    from gcpo_cli.config import compose
     from gcpo_cli.errors import GcpoError
+    from gcpo_cli.hydra_app import resolved
+    from gcpo_cli.hydra_configs import compose
     from gcpo_cli.rl.build import initial_policy
-    from gcpo_cli.stage import resolved
 
     cfg = compose("train", ["actuator=pd", "policy.actor_hidden=[32,16]"])
     env = make_batch(1)

@@ -17,12 +17,12 @@ import pandas as pd
 import pytest
 from test_cli import gcpo, run_dirs
 
-from gcpo_cli.config import compose
 from gcpo_cli.control.trot import TrotController, TrotParams
-from gcpo_cli.env.config import KAPPA_NAMES
 from gcpo_cli.env.factory import env_config, make_vector_env
+from gcpo_cli.env.settings import KAPPA_NAMES
 from gcpo_cli.env.violations import eta_exceeded, kappa_rates, kappa_violated
-from gcpo_cli.stage import resolved
+from gcpo_cli.hydra_app import resolved
+from gcpo_cli.hydra_configs import compose
 
 SECONDS, ENVS, GRACE = 2.0, 2, 50
 COMMAND = "[0.5,0.0,0.0]"

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from gcpo_cli.config import compose
+from gcpo_cli.hydra_configs import compose
 from gcpo_cli.rl.algorithm import AlgParams, plan
 
 MACHINE = f"{platform.machine()} {os.cpu_count()} cores, {platform.python_version()}"

@@ -26,13 +26,13 @@ import torch
 from omegaconf import OmegaConf
 from tensordict import TensorDict
 
-from gcpo_cli.config import compose
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names
+from gcpo_cli.hydra_app import resolved
+from gcpo_cli.hydra_configs import compose
 from gcpo_cli.rl.checkpoint import build_policy, save_checkpoint
 from gcpo_cli.rl.evaluation import EvalParams, PeriodicEvaluation
 from gcpo_cli.runs import stream_seed
-from gcpo_cli.stage import resolved
 
 
 class GcpoVecEnv:

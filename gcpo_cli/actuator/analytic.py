@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gcpo_cli.config import from_group
+from gcpo_cli.hydra_configs import from_group
 
 
 class IdealPD:

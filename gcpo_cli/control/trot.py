@@ -48,7 +48,7 @@ from gcpo_cli.robot.description import TUNED_GRAVITY
 from gcpo_cli.robot.kinematics import Geometry, foot_jacobians, legs
 
 if TYPE_CHECKING:
-    from gcpo_cli.env.config import EnvConfig
+    from gcpo_cli.env.settings import EnvConfig
 
 _S = obs_slices()
 # Diagonal pairs: LF and RH together, RF and LH half a period later.

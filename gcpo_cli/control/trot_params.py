@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gcpo_cli.config import from_group
 from gcpo_cli.errors import require
+from gcpo_cli.hydra_configs import from_group
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,6 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gcpo_cli.actuator.factory import make_actuator
 from gcpo_cli.env import constraints as C
 from gcpo_cli.env import rewards as R
-from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, REWARD_NAMES, RHO_NAMES, EnvConfig
 from gcpo_cli.env.layout import (
     ACTION_DIM,
     COMMAND_DIM,
@@ -25,6 +24,7 @@ from gcpo_cli.env.layout import (
 )
 from gcpo_cli.env.protocol import StepRecord, step_info
 from gcpo_cli.env.randomize import EpisodeDraw, StepNoise, draw_command, draw_episode
+from gcpo_cli.env.settings import ETA_NAMES, KAPPA_NAMES, REWARD_NAMES, RHO_NAMES, EnvConfig
 from gcpo_cli.env.support import distance_to_support, zmp_cart_table
 from gcpo_cli.robot import FOOT_NAMES
 from gcpo_cli.rotations import euler_to_quat, matrix_to_euler, to_body

@@ -6,7 +6,7 @@ from collections.abc import Mapping, Sequence
 
 from omegaconf import DictConfig, OmegaConf
 
-from gcpo_cli.env.config import EnvConfig
+from gcpo_cli.env.settings import EnvConfig
 from gcpo_cli.errors import require
 
 
@@ -15,7 +15,7 @@ def env_config(cfg: Mapping | EnvConfig | None = None, overrides: Sequence[str] 
     if isinstance(cfg, EnvConfig):
         return cfg
     if cfg is None:
-        from gcpo_cli.config import compose
+        from gcpo_cli.hydra_configs import compose
 
         cfg = compose("env_info", overrides)
     if isinstance(cfg, DictConfig):

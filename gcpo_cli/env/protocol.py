@@ -30,8 +30,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, REWARD_NAMES, RHO_NAMES, EnvConfig
 from gcpo_cli.env.layout import ACTION_DIM, OBS_BLOCKS, OBS_DIM, obs_names, obs_slices
+from gcpo_cli.env.settings import ETA_NAMES, KAPPA_NAMES, REWARD_NAMES, RHO_NAMES, EnvConfig
 from gcpo_cli.robot import FOOT_NAMES
 
 if TYPE_CHECKING:

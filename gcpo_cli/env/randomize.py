@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gcpo_cli.env.config import EnvConfig
 from gcpo_cli.env.layout import ACTION_DIM, OBS_DIM
+from gcpo_cli.env.settings import EnvConfig
 from gcpo_cli.robot.description import RobotDescription
 from gcpo_cli.robot.names import N_LINKS
 

@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 
 from gcpo_cli.env.batched import BatchedANYmalEnv, action_space, observation_space
-from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, EnvConfig
+from gcpo_cli.env.settings import ETA_NAMES, KAPPA_NAMES, EnvConfig
 
 
 class ANYmalVelocityEnv(gym.Env):

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gcpo_cli.env.config import KAPPA_NAMES, Constraints
+from gcpo_cli.env.settings import KAPPA_NAMES, Constraints
 
 ETA_JOINT_TERMS = ("joint_speed", "joint_acceleration")  # the η terms measurable from a trace
 

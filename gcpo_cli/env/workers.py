@@ -21,9 +21,9 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 from gcpo_cli.env.batched import action_space, observation_space
-from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, EnvConfig
 from gcpo_cli.env.layout import ACTION_DIM, COMMAND_DIM
 from gcpo_cli.env.protocol import FINAL, INFO, STEP, Field, reward_term_names
+from gcpo_cli.env.settings import ETA_NAMES, KAPPA_NAMES, EnvConfig
 from gcpo_cli.errors import RunFailure
 
 _LIVENESS_S = 1.0  # while waiting on a worker, check this often that it is still alive

@@ -11,13 +11,13 @@ from pathlib import Path
 import numpy as np
 
 from gcpo_cli.control.trot import TrotController, TrotParams
-from gcpo_cli.env.config import EnvConfig
+from gcpo_cli.env.settings import EnvConfig
 
 
 def checkpoint_path(given: str) -> Path:
     """A ``.pt`` file as given (or under the project's root: pretrained/gcpo_policy.pt from any
     directory), or a train run directory's ``checkpoints/last.pt``."""
-    from gcpo_cli.config import project_path
+    from gcpo_cli.hydra_configs import project_path
 
     path = Path(given)
     if path.is_dir():

@@ -17,8 +17,8 @@ import pandas as pd
 from rich.table import Table
 
 from gcpo_cli.errors import require
-from gcpo_cli.evaluate import metrics, report
-from gcpo_cli.evaluate.runner import Batch
+from gcpo_cli.evaluate import metrics, summaries
+from gcpo_cli.evaluate.runner import EpisodeBatch
 from gcpo_cli.evaluate.scenario import Scenario
 from gcpo_cli.runs import atomic_write
 
@@ -27,7 +27,7 @@ class Extra:
     """Gets every batch of one agent's scenario run, then writes its files; the defaults add
     nothing."""
 
-    def add(self, batch: Batch, spawn: int) -> None:
+    def add(self, batch: EpisodeBatch, spawn: int) -> None:
         """One batch's steps (``spawn``: control steps not counted after a (re)spawn)."""
 
     def write(self, where: Path, variants: pd.DataFrame) -> dict:
@@ -44,7 +44,7 @@ class TorqueByVelocity(Extra):
         self.bin_mps = bin_mps
         self.parts: list[tuple[np.ndarray, np.ndarray]] = []  # (forward velocity, summed |tau|)
 
-    def add(self, batch: Batch, spawn: int) -> None:
+    def add(self, batch: EpisodeBatch, spawn: int) -> None:
         counted = batch.steps["since_spawn"] >= spawn
         counted &= ~metrics.non_finite_episodes(batch.steps)
         summed = np.abs(batch.steps["torque"]).sum(-1)
@@ -63,7 +63,7 @@ class TorqueByVelocity(Extra):
 
 class PushSurvival(Extra):
     def write(self, where: Path, variants: pd.DataFrame) -> dict:
-        grid = report.push_survival(variants)
+        grid = summaries.push_survival(variants)
         write_csv(where / "push_survival.csv", grid.reset_index())
         return {"push_survival": {f"{n:g} N": row.to_dict() for n, row in grid.iterrows()}}
 
@@ -71,7 +71,7 @@ class PushSurvival(Extra):
         grid = pd.read_csv(where / "push_survival.csv").set_index("push_n")
         grid.columns = [f"{float(c):g} s" for c in grid.columns]
         grid.insert(0, "force", [f"{n:g} N" for n in grid.index])
-        return report.rich_table(grid, f"{agent}: {scenario.title}, survival rate")
+        return summaries.rich_table(grid, f"{agent}: {scenario.title}, survival rate")
 
 
 NAMES = ("torque_by_velocity", "push_survival")

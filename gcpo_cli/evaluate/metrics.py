@@ -13,9 +13,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from gcpo_cli.env.config import KAPPA_NAMES, Constraints
+from gcpo_cli.env.settings import KAPPA_NAMES, Constraints
 from gcpo_cli.env.violations import ETA_JOINT_TERMS, eta_exceeded, kappa_violated
-from gcpo_cli.evaluate.runner import Batch
+from gcpo_cli.evaluate.runner import EpisodeBatch
 from gcpo_cli.evaluate.scenario import Scenario
 from gcpo_cli.robot import JOINT_NAMES
 
@@ -98,7 +98,7 @@ def non_finite_episodes(steps: dict) -> np.ndarray:
 
 
 def tables(
-    batch: Batch, scenario: Scenario, constraints: Constraints, settle: int, spawn: int
+    batch: EpisodeBatch, scenario: Scenario, constraints: Constraints, settle: int, spawn: int
 ) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """(per-episode rows, per-(variant, segment) rows, per-variant rows) of one batch."""
     s = batch.steps
@@ -176,7 +176,7 @@ def _count_episodes(episode: np.ndarray, mask: np.ndarray) -> int:
     return len({(i, e) for i in range(episode.shape[1]) for e in np.unique(episode[mask[:, i], i])})
 
 
-def trace(batch: Batch, keep: np.ndarray) -> pd.DataFrame:
+def trace(batch: EpisodeBatch, keep: np.ndarray) -> pd.DataFrame:
     """The per-step trace of the instances ``keep`` (bool (N,)), one row per instance-step."""
     s = batch.steps
     idx = np.flatnonzero(keep)

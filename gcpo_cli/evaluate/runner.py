@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gcpo_cli.env.config import ETA_NAMES, EnvConfig
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_slices
+from gcpo_cli.env.settings import ETA_NAMES, EnvConfig
 from gcpo_cli.evaluate.scenario import Perturbation, Scenario, push_force
 
 _Q = obs_slices()["joint_position"]
@@ -48,7 +48,7 @@ class DelayLine:
 
 
 @dataclass
-class Batch:
+class EpisodeBatch:
     """Per-step arrays (T, N, ...) of one batch, and who ran what."""
 
     variant: np.ndarray  # (N,) index into the scenario's variants
@@ -69,7 +69,7 @@ def run_batch(
     workers: int,
     seed: int,
     advance: Callable[[int], None] = lambda n: None,
-) -> Batch:
+) -> EpisodeBatch:
     n = len(variant_ids)
     # the scenario sets the commands: a task that resamples them mid-episode would replace them
     task = {**plain["task"], "max_episode_steps": scenario.steps + 1, "resample_s": None}
@@ -149,4 +149,4 @@ def run_batch(
     finally:
         env.close()
     steps = {key: np.stack(values) for key, values in rows.items()}
-    return Batch(np.asarray(variant_ids), np.asarray(replicas), steps, dt)
+    return EpisodeBatch(np.asarray(variant_ids), np.asarray(replicas), steps, dt)

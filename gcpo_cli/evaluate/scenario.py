@@ -76,7 +76,7 @@ class Scenario:
     trace_episodes: int | None
     time_scale: float  # evaluate.duration_scale: pushes are shortened with the schedule
     extras: tuple[str, ...]  # what it adds to the common tables (gcpo_cli/evaluate/extras.py)
-    figures: str | None  # how the combined table quotes it (gcpo_cli/evaluate/report.py, FIGURES)
+    figures: str | None  # how the combined table quotes it (evaluate/summaries.py, FIGURES)
     max_survived: tuple[str, ...]  # grid keys quoted as the largest value with no fall
 
     @property

@@ -17,8 +17,10 @@ from pathlib import Path
 from omegaconf import OmegaConf
 from rich.console import Console
 
-from gcpo_cli.config import config_dir
 from gcpo_cli.errors import GcpoError
+from gcpo_cli.hydra_app import compose_checked
+from gcpo_cli.hydra_configs import config_dir
+from gcpo_cli.reproduce.experiment_report import write_report
 from gcpo_cli.reproduce.plan import (
     MARKER,
     Plan,
@@ -28,9 +30,7 @@ from gcpo_cli.reproduce.plan import (
     step_digest,
     substitute,
 )
-from gcpo_cli.reproduce.report import write_report
 from gcpo_cli.runs import write_json
-from gcpo_cli.stage import compose_checked
 
 # summary.json keys that name a file a later step reads (reuse needs them still on disk)
 _OUTPUT_KEYS = ("weights", "torchscript", "dataset")

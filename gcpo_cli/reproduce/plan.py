@@ -44,7 +44,9 @@ _REF = re.compile(r"\{([A-Za-z_][\w-]*)(?::([\w.]+))?\}")
 
 
 @dataclass
-class Step:
+class ExperimentStep:
+    """One stage run of an experiment plan, as the plan writes it."""
+
     id: str
     stage: str
     overrides: list[str]  # as written in the plan, references unresolved
@@ -67,7 +69,7 @@ class Plan:
     name: str
     about: str
     minutes: float
-    steps: list[Step]
+    steps: list[ExperimentStep]
     plots: list[list[str]]
     threshold: float | None  # train steps: forward-tracking RMS that counts as "tracking"
 
@@ -80,7 +82,7 @@ def load(name: str, experiment_cfg: DictConfig) -> Plan:
             f"experiment '{name}' has no 'reproduce' plan (conf/experiment/{name}.yaml)"
         )
     raw = OmegaConf.to_container(raw, resolve=False)
-    steps: list[Step] = []
+    steps: list[ExperimentStep] = []
     for sid, spec in (raw.get("steps") or {}).items():
         if not isinstance(spec, list) or not spec or spec[0] not in STAGES:
             raise GcpoError(
@@ -92,7 +94,7 @@ def load(name: str, experiment_cfg: DictConfig) -> Plan:
                 raise GcpoError(
                     f"reproduce.steps.{sid} refers to '{{{ref}}}': expected an earlier step's id"
                 )
-        steps.append(Step(str(sid), spec[0], [str(o) for o in spec[1:]]))
+        steps.append(ExperimentStep(str(sid), spec[0], [str(o) for o in spec[1:]]))
     if not steps:
         raise GcpoError(f"reproduce.steps of experiment '{name}' is empty: expected a step")
     plots = [[str(x) for x in p] for p in raw.get("plots") or []]

@@ -33,7 +33,9 @@ class AlgParams:
 
 
 @dataclass(frozen=True)
-class Step:
+class ScheduleStep:
+    """One step of the training plan: a guided update or one policy iteration."""
+
     kind: str  # guided, ppo, acppo or hcppo
     phase: str  # "a" (outer loop) or "h" (hard loop)
     t: int  # outer iteration of its loop
@@ -41,21 +43,21 @@ class Step:
     it_max: int = 0  # guided: alpha s_max
 
 
-def plan(p: AlgParams, batch_steps: int) -> list[Step]:
+def plan(p: AlgParams, batch_steps: int) -> list[ScheduleStep]:
     """The whole run as a list of steps; a checkpoint stores the position in it."""
     guided = p.name == "gcpo"
     soft = "ppo" if p.name == "ppo" else "acppo"
     hard = "ppo" if p.name == "ppo" else "hcppo"
-    steps: list[Step] = []
+    steps: list[ScheduleStep] = []
     alpha = 1.0 if guided else 0.0
     for t in range(p.outer_iterations):
         if guided:
-            steps.append(Step("guided", "a", t, alpha, int(alpha * p.s_max)))
+            steps.append(ScheduleStep("guided", "a", t, alpha, int(alpha * p.s_max)))
         for _ in range(math.ceil((1.0 - alpha) * p.c_max / batch_steps)):
-            steps.append(Step(soft, "a", t, alpha))
+            steps.append(ScheduleStep(soft, "a", t, alpha))
         if guided:
             alpha = math.exp(p.lambda_d * t)
     for t in range(p.hard_iterations):
         for _ in range(math.ceil(p.c_max_hard / batch_steps)):
-            steps.append(Step(hard, "h", t, 0.0))
+            steps.append(ScheduleStep(hard, "h", t, 0.0))
     return steps

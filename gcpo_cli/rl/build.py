@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from gcpo_cli.config import from_group
 from gcpo_cli.env.protocol import KAPPA_NAMES
 from gcpo_cli.errors import require
+from gcpo_cli.hydra_configs import from_group
 from gcpo_cli.reference.dataset import load_dataset
 from gcpo_cli.rl.algorithm import AlgParams
 from gcpo_cli.rl.checkpoint import build_policy, check_checkpoint, load_checkpoint

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from gcpo_cli.env.config import EnvConfig
 from gcpo_cli.env.protocol import ACTION_DIM, KAPPA_NAMES, OBS_DIM, obs_names
+from gcpo_cli.env.settings import EnvConfig
 from gcpo_cli.errors import GcpoError
 from gcpo_cli.rl.policy import ActorCritic
 from gcpo_cli.robot import RobotDescription

@@ -66,7 +66,7 @@ def eval_config(plain: dict) -> dict:
     each episode's command held (a task that resamples commands would replace them)."""
     from omegaconf import OmegaConf
 
-    from gcpo_cli.config import group_option
+    from gcpo_cli.hydra_configs import group_option
 
     out = {**plain}
     out["randomization"] = OmegaConf.to_container(group_option("randomization", "none"))

@@ -30,7 +30,7 @@ from torch import nn
 
 from gcpo_cli.rl.finite import require_finite_gradients
 from gcpo_cli.rl.policy import ActorCritic
-from gcpo_cli.rl.storage import Batch
+from gcpo_cli.rl.storage import SampleBatch
 
 
 @dataclass(frozen=True)
@@ -78,7 +78,7 @@ def cost_surrogate(ratio: torch.Tensor, cost_adv: torch.Tensor, clip: float) -> 
 
 
 def loss_terms(
-    policy: ActorCritic, b: Batch, idx: torch.Tensor, p: PPOParams, zeta: torch.Tensor
+    policy: ActorCritic, b: SampleBatch, idx: torch.Tensor, p: PPOParams, zeta: torch.Tensor
 ) -> dict[str, torch.Tensor]:
     """Every term of L^{CCLIP+VF+S} on the minibatch ``idx``; ``loss`` is what is minimised.
     With zeta = 0 it is PPO's L^{CLIP+VF+S}."""
@@ -109,7 +109,7 @@ def loss_terms(
 def update(
     policy: ActorCritic,
     optimizer: torch.optim.Optimizer,
-    b: Batch,
+    b: SampleBatch,
     p: PPOParams,
     zeta: torch.Tensor,
     generator: torch.Generator,
@@ -182,7 +182,7 @@ def backtrack(
     return 0.0
 
 
-def constraint_surrogate(policy: ActorCritic, b: Batch, which: torch.Tensor) -> np.ndarray:
+def constraint_surrogate(policy: ActorCritic, b: SampleBatch, which: torch.Tensor) -> np.ndarray:
     """g_i(theta) = mean_cost_i + E[r(theta) A_Ci] on the whole batch, for the costs ``which``."""
     with torch.no_grad():
         logp = policy.distribution(b.obs).log_prob(b.actions).sum(-1)

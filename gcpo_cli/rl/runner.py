@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 import torch
 
-from gcpo_cli.rl.algorithm import Step
+from gcpo_cli.rl.algorithm import ScheduleStep
 from gcpo_cli.rl.evaluation import PeriodicEvaluation
 from gcpo_cli.rl.finite import NonFinite
 from gcpo_cli.rl.trainer import Trainer
@@ -80,7 +80,7 @@ class Runner:
     def __init__(
         self,
         trainer: Trainer,
-        steps: list[Step],
+        steps: list[ScheduleStep],
         out: Path,
         save: Save | None = None,
         checkpoint_every: int = 10,
@@ -109,7 +109,7 @@ class Runner:
         self.good_state = copy.deepcopy(trainer.state_dict())  # a snapshot, not live tensors
         self._started = time.perf_counter()
 
-    def _due(self, step: Step) -> bool:
+    def _due(self, step: ScheduleStep) -> bool:
         every = 0 if self.evaluation is None else self.evaluation.p.every
         t = self.trainer
         last = t.plan_index == len(self.steps) - 1

@@ -28,7 +28,7 @@ class Rollout:
 
 
 @dataclass
-class Batch:
+class SampleBatch:
     """The kept samples, flattened, as tensors."""
 
     obs: torch.Tensor
@@ -46,7 +46,7 @@ class Batch:
 @torch.no_grad()
 def make_batch(
     r: Rollout, policy, gamma: float, lam: float, max_discard: int, terminal_reward: float
-) -> Batch:
+) -> SampleBatch:
     """eta discard, then values and GAE for the reward and every cost, then flatten."""
     violating = (r.costs > 0).any(axis=2)
     keep, terminal = discard_after_violation(r.terminated, violating, r.truncated, max_discard)
@@ -75,7 +75,7 @@ def make_batch(
     a = adv[:, 0]
     a_std = float(a.std()) + 1e-8
     costs = r.costs.reshape(-1, r.costs.shape[-1])[flat]
-    return Batch(
+    return SampleBatch(
         obs=obs_kept,
         actions=actions,
         logp=logp,

@@ -26,20 +26,20 @@ from omegaconf import DictConfig, OmegaConf
 from rich.console import Console
 from rich.progress import Progress
 
-from gcpo_cli.compare import report
+from gcpo_cli.compare import tables
 from gcpo_cli.compare.gait import gait_summary, run_policy
 from gcpo_cli.compare.task import ForwardSprint, state_names
-from gcpo_cli.config import config_dir, from_group, group_option
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.errors import GcpoError, require
-from gcpo_cli.evaluate.report import markdown, rich_table
-from gcpo_cli.rl.algorithm import Step
+from gcpo_cli.evaluate.summaries import markdown, rich_table
+from gcpo_cli.hydra_app import require_batch, resolved
+from gcpo_cli.hydra_configs import config_dir, from_group, group_option
+from gcpo_cli.rl.algorithm import ScheduleStep
 from gcpo_cli.rl.build import make_trainer, policy_arch
 from gcpo_cli.rl.checkpoint import save_checkpoint
 from gcpo_cli.rl.ppo import PPOParams
 from gcpo_cli.rl.runner import Runner
 from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
-from gcpo_cli.stage import require_batch, resolved
 
 
 def _options(cfg: DictConfig, key: str, group: str) -> dict[str, dict]:
@@ -105,7 +105,7 @@ def _train(cfg: DictConfig, v: dict, out: Path, advance) -> dict:
     env_cfg = env_config(v["config"])
     env = ForwardSprint(make_vector_env(int(c.num_envs), env_cfg, workers=int(c.workers)))
     trainer = make_trainer(cfg, env, env_cfg, int(c.n_steps))
-    steps = [Step("ppo", "a", k, 0.0) for k in range(int(c.iterations))]
+    steps = [ScheduleStep("ppo", "a", k, 0.0) for k in range(int(c.iterations))]
     runner = Runner(trainer, steps, out)
     try:
         rows = runner.learn(lambda row: advance())
@@ -170,8 +170,8 @@ def run(cfg: DictConfig) -> None:
                     flush=True,
                 )
     c = cfg.compare
-    sims = report.sims_table(results, str(c.sims_table_actuator), int(c.paper_steps))
-    actuators = report.actuators_table(results)
+    sims = tables.sims_table(results, str(c.sims_table_actuator), int(c.paper_steps))
+    actuators = tables.actuators_table(results)
     curve_frame = pd.concat(curves, ignore_index=True)
     for stem, frame in (("sims", sims), ("actuators", actuators), ("curves", curve_frame)):
         atomic_write(out / f"{stem}.csv", lambda p, f=frame: f.to_csv(p, index=False))
@@ -183,7 +183,7 @@ def run(cfg: DictConfig) -> None:
             "stage": "compare-sims",
             "seed": cfg.seed,
             "samples_per_iteration": int(c.num_envs) * int(c.n_steps),
-            "paper_training_time_s": report.PAPER_TRAINING_TIME_S,
+            "paper_training_time_s": tables.PAPER_TRAINING_TIME_S,
             "runs": results,
         },
     )

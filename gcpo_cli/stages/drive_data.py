@@ -27,8 +27,8 @@ from rich.progress import Progress
 from gcpo_cli.actuator.logs import SIGNALS, DriveSegment
 from gcpo_cli.control.trot import TrotController, TrotParams
 from gcpo_cli.env.batched import BatchedANYmalEnv
-from gcpo_cli.env.config import EnvConfig
 from gcpo_cli.env.layout import obs_slices
+from gcpo_cli.env.settings import EnvConfig
 
 
 @dataclass(frozen=True)

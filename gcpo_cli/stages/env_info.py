@@ -7,12 +7,12 @@ from omegaconf import DictConfig, OmegaConf
 from rich.console import Console
 from rich.table import Table
 
-from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, REWARD_NAMES, EnvConfig
 from gcpo_cli.env.factory import env_config
 from gcpo_cli.env.layout import OBS_BLOCKS, obs_slices
+from gcpo_cli.env.settings import ETA_NAMES, KAPPA_NAMES, REWARD_NAMES, EnvConfig
+from gcpo_cli.hydra_app import resolved
 from gcpo_cli.robot import JOINT_NAMES, LINK_NAMES, to_urdf
 from gcpo_cli.runs import atomic_write, run_dir, save_config, write_json
-from gcpo_cli.stage import resolved
 
 
 def validate(cfg: DictConfig) -> None:

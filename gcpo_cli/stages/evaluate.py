@@ -22,19 +22,19 @@ from omegaconf import DictConfig, OmegaConf
 from rich.console import Console
 from rich.progress import Progress
 
-from gcpo_cli.config import config_dir
 from gcpo_cli.control.trot import TrotParams
-from gcpo_cli.env.config import KAPPA_NAMES, EnvConfig
 from gcpo_cli.env.factory import env_config
+from gcpo_cli.env.settings import KAPPA_NAMES, EnvConfig
 from gcpo_cli.env.violations import kappa_limit_text
 from gcpo_cli.errors import require
-from gcpo_cli.evaluate import extras, metrics, report
+from gcpo_cli.evaluate import extras, metrics, summaries
 from gcpo_cli.evaluate import scenario as sc
 from gcpo_cli.evaluate.agents import PolicyAgent, TrotAgent, checkpoint_path
 from gcpo_cli.evaluate.runner import run_batch
+from gcpo_cli.hydra_app import resolved
+from gcpo_cli.hydra_configs import config_dir
 from gcpo_cli.rl.checkpoint import check_checkpoint
 from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
-from gcpo_cli.stage import resolved
 
 AGENTS = ("policy", "trot")
 
@@ -87,7 +87,7 @@ def _scenarios(cfg: DictConfig, env: EnvConfig) -> dict[str, sc.Scenario]:
     }
     for scenario in found.values():
         extras.check(scenario)
-        report.check(scenario)
+        summaries.check(scenario)
     return found
 
 
@@ -111,7 +111,7 @@ def trained_network(cfg: DictConfig, say: bool = False) -> DictConfig:
     network is at the configured path and the checkpoint's own is found (as given, or under the
     project's root: the shipped pretrained/anydrive.pt). So ``gcpo evaluate
     checkpoint=pretrained/gcpo_policy.pt`` runs right after install; a given network always wins."""
-    from gcpo_cli.config import project_path
+    from gcpo_cli.hydra_configs import project_path
     from gcpo_cli.rl.checkpoint import load_checkpoint
 
     act = cfg.actuator
@@ -213,11 +213,11 @@ def run(cfg: DictConfig) -> None:
         "wall_time_s": time.perf_counter() - start,
     }
     if len(scenarios) > 1 or len(agents) > 1:
-        table = report.combined(results, scenarios)
+        table = summaries.combined(results, scenarios)
         extras.write_csv(out / "combined.csv", table)
-        text = report.markdown(table) + "\n" + violation_caption(env_cfg.constraints) + "\n"
+        text = summaries.markdown(table) + "\n" + violation_caption(env_cfg.constraints) + "\n"
         atomic_write(out / "combined.md", lambda p: p.write_text(text))
-        console.print(report.rich_table(table.drop(columns="title"), "gcpo evaluate"))
+        console.print(summaries.rich_table(table.drop(columns="title"), "gcpo evaluate"))
         summary["combined"] = str(out / "combined.csv")
     write_json(out / "summary.json", summary)
     console.print(f"wrote {out}")
@@ -299,7 +299,7 @@ def _run_scenario(
         frame.insert(0, "scenario", scenario.name)
         frame.insert(0, "agent", agent)
         atomic_write(where / "traces.parquet", lambda p: frame.to_parquet(p, index=False))
-    figures = report.headline(scenario, summary_df, variants_df)
+    figures = summaries.headline(scenario, summary_df, variants_df)
     if figures.get("non_finite_episodes"):
         print(
             f"gcpo: warning: {agent} / {scenario.name}: {figures['non_finite_episodes']} "
@@ -360,7 +360,7 @@ def _scenario_table(
             "Σ|τ| Nm": frame["summed_torque_mean_nm"].map("{:.0f}".format),
         }
     )
-    return report.rich_table(
+    return summaries.rich_table(
         view, f"{agent}: {scenario.title}", caption=violation_caption(env.constraints)
     )
 

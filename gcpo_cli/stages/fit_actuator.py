@@ -22,10 +22,11 @@ from rich.table import Table
 from gcpo_cli.actuator.fit import TrainParams, fit, predict, rmse, samples, split_blocks
 from gcpo_cli.actuator.logs import read_log, write_log
 from gcpo_cli.actuator.network import save
-from gcpo_cli.config import from_group
 from gcpo_cli.control.trot import TrotParams
 from gcpo_cli.env.factory import env_config
 from gcpo_cli.errors import require
+from gcpo_cli.hydra_app import resolved
+from gcpo_cli.hydra_configs import from_group
 from gcpo_cli.plot.actuator import VALIDATION, torque_fit, validation_frame
 from gcpo_cli.plot.figure import save as save_figure
 from gcpo_cli.robot import JOINT_NAMES
@@ -37,7 +38,6 @@ from gcpo_cli.runs import (
     seed_everything,
     write_json,
 )
-from gcpo_cli.stage import resolved
 from gcpo_cli.stages.drive_data import CollectParams, collect
 
 

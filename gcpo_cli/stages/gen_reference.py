@@ -27,13 +27,14 @@ from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
-from gcpo_cli.config import from_group
 from gcpo_cli.control.trot import TrotController, TrotParams
 from gcpo_cli.env.commands import Segment, parse_schedule
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names, obs_slices
 from gcpo_cli.env.violations import kappa_rates
 from gcpo_cli.errors import require
+from gcpo_cli.hydra_app import require_batch, resolved
+from gcpo_cli.hydra_configs import from_group
 from gcpo_cli.reference.dataset import (
     ACTION_COLUMNS,
     EXECUTED_COLUMNS,
@@ -41,7 +42,6 @@ from gcpo_cli.reference.dataset import (
     write_dataset,
 )
 from gcpo_cli.runs import data_name, run_dir, save_config, seed_everything, write_json
-from gcpo_cli.stage import require_batch, resolved
 
 _CMD = obs_slices()["command"]
 

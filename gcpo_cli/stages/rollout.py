@@ -13,12 +13,12 @@ from rich.progress import Progress
 from rich.table import Table
 
 from gcpo_cli.control.fixed import ReplayController, StandController, load_targets
-from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES
 from gcpo_cli.env.factory import env_config, make_vector_env
+from gcpo_cli.env.settings import ETA_NAMES, KAPPA_NAMES
 from gcpo_cli.env.violations import kappa_rates
 from gcpo_cli.errors import require
+from gcpo_cli.hydra_app import require_batch, resolved
 from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
-from gcpo_cli.stage import require_batch, resolved
 
 CONTROLLERS = ("stand", "replay")
 

@@ -24,11 +24,12 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from gcpo_cli.config import from_group
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names
 from gcpo_cli.env.workers import WorkerError
 from gcpo_cli.errors import require
+from gcpo_cli.hydra_app import require_batch, resolved
+from gcpo_cli.hydra_configs import from_group
 from gcpo_cli.reference.dataset import load_dataset
 from gcpo_cli.rl.algorithm import AlgParams, plan
 from gcpo_cli.rl.build import make_trainer, policy_arch, validate_algo
@@ -37,7 +38,6 @@ from gcpo_cli.rl.evaluation import EvalParams, PeriodicEvaluation
 from gcpo_cli.rl.finite import NonFinite
 from gcpo_cli.rl.runner import Runner
 from gcpo_cli.runs import run_dir, save_config, seed_everything, write_json
-from gcpo_cli.stage import require_batch, resolved
 
 OWN = "own"  # resume=own: continue in this job's own run directory if it holds a checkpoint
 

@@ -63,10 +63,10 @@ def outputs_left(cwd: Path) -> list[Path]:
 
 def tiny_checkpoint(path: Path, **robot_changes) -> Path:
     """A real checkpoint file (save_checkpoint) of an untrained policy with small layers."""
-    from gcpo_cli.config import compose
+    from gcpo_cli.hydra_app import resolved
+    from gcpo_cli.hydra_configs import compose
     from gcpo_cli.rl.checkpoint import build_policy, save_checkpoint
     from gcpo_cli.robot import RobotDescription
-    from gcpo_cli.stage import resolved
 
     cfg = resolved(compose("train", ["actuator=pd"]))
     cfg["robot"].update(robot_changes)

@@ -14,8 +14,8 @@ import torch
 from faultlib import assert_one_line_error, gcpo, outputs_left, tiny_checkpoint
 from omegaconf import OmegaConf
 
-from gcpo_cli.config import compose
 from gcpo_cli.env.factory import env_config
+from gcpo_cli.hydra_configs import compose
 from gcpo_cli.reference.dataset import columns, write_dataset
 from gcpo_cli.robot import JOINT_NAMES
 

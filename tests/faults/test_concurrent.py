@@ -7,8 +7,8 @@ import json
 import pandas as pd
 from faultlib import popen
 
-from gcpo_cli.config import compose
 from gcpo_cli.env.factory import env_config
+from gcpo_cli.hydra_configs import compose
 from gcpo_cli.reference.dataset import load_dataset
 
 

@@ -11,10 +11,10 @@ import pytest
 import torch
 from faultlib import TRAIN
 
-from gcpo_cli.config import compose
 from gcpo_cli.env.batched import BatchedANYmalEnv
 from gcpo_cli.env.factory import env_config
 from gcpo_cli.evaluate import metrics
+from gcpo_cli.hydra_configs import compose
 from gcpo_cli.rl import ppo
 from gcpo_cli.rl.checkpoint import load_checkpoint
 
@@ -66,7 +66,7 @@ def _corrupt_gradient():
 def test_training_stops_at_the_broken_iteration_and_keeps_the_last_good_state(
     quantity, message, tmp_path, monkeypatch, capsys
 ):
-    from gcpo_cli.stage import run_stage
+    from gcpo_cli.hydra_app import run_stage
     from gcpo_cli.stages import train
 
     if quantity == "gradient":
@@ -127,7 +127,7 @@ def test_gcpo_evaluate_reports_the_marked_episode_and_averages_the_rest(tmp_path
 
     import pandas as pd
 
-    from gcpo_cli.stage import run_stage
+    from gcpo_cli.hydra_app import run_stage
     from gcpo_cli.stages import evaluate
 
     original = BatchedANYmalEnv.step

@@ -13,11 +13,11 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from gcpo_cli.config import compose
-from gcpo_cli.env.config import EnvConfig
 from gcpo_cli.env.randomize import draw_episode
+from gcpo_cli.env.settings import EnvConfig
 from gcpo_cli.errors import ConfigError
-from gcpo_cli.stage import resolved
+from gcpo_cli.hydra_app import resolved
+from gcpo_cli.hydra_configs import compose
 
 ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True, width=64)
 NEAR_ONE = st.floats(min_value=-0.5, max_value=3.0) | ANY_FLOAT

@@ -13,9 +13,9 @@ import pandas as pd
 import pytest
 from faultlib import TRAIN, error_lines, popen
 
-from gcpo_cli.config import compose
 from gcpo_cli.env.factory import env_config
 from gcpo_cli.env.workers import ProcessVectorEnv, WorkerError
+from gcpo_cli.hydra_configs import compose
 from gcpo_cli.rl.checkpoint import load_checkpoint
 
 

@@ -16,8 +16,8 @@ from collections.abc import Callable
 
 from omegaconf import DictConfig, OmegaConf
 
-from gcpo_cli.config import config_dir
 from gcpo_cli.errors import GcpoError, require
+from gcpo_cli.hydra_configs import config_dir
 
 Task = Callable[[DictConfig], None]
 Validator = Callable[[DictConfig], None]

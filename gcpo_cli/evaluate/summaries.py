@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 from rich.table import Table
 
-from gcpo_cli.env.config import KAPPA_NAMES
+from gcpo_cli.env.settings import KAPPA_NAMES
 from gcpo_cli.env.violations import ETA_JOINT_TERMS
 from gcpo_cli.errors import require
 from gcpo_cli.evaluate.scenario import Perturbation, Scenario

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from gcpo_cli.evaluate.report import markdown
+from gcpo_cli.evaluate.summaries import markdown
 from gcpo_cli.reproduce.plan import Plan, StepRun
 from gcpo_cli.runs import atomic_write
 
