@@ -17,12 +17,12 @@ import pandas as pd
 import pytest
 from test_cli import gcpo, run_dirs
 
-from gcpo_cli.config import compose
 from gcpo_cli.control.trot import TrotController, TrotParams
-from gcpo_cli.env.config import KAPPA_NAMES
 from gcpo_cli.env.factory import env_config, make_vector_env
+from gcpo_cli.env.settings import KAPPA_NAMES
 from gcpo_cli.env.violations import eta_exceeded, kappa_rates, kappa_violated
-from gcpo_cli.stage import resolved
+from gcpo_cli.hydra_app import resolved
+from gcpo_cli.hydra_configs import compose
 
 SECONDS, ENVS, GRACE = 2.0, 2, 50
 COMMAND = "[0.5,0.0,0.0]"
@@ -60,12 +60,16 @@ def test_eta_flags_use_the_eta_limits_not_the_kappa_ones():
 def _direct_rates() -> dict[str, float]:
     """The trot in the environment, counted straight from info["costs"]."""
     plain = resolved(compose("gen_reference", list(COMMON)))
-    steps = int(round(SECONDS / 0.0025))
-    plain["task"]["max_episode_steps"] = steps + 1
     cfg = env_config(plain)
+    steps = int(round(SECONDS / cfg.control_dt))
+    plain["task"]["max_episode_steps"] = steps + 1
     env = make_vector_env(ENVS, plain)
     trot = TrotController(
-        cfg.robot, ENVS, cfg.control_dt, cfg.kp, TrotParams.from_config(plain["controller"])
+        cfg.robot,
+        ENVS,
+        cfg.control_dt,
+        cfg.kp,
+        TrotParams.from_config(plain["controller"]),
     )
     obs, _ = env.reset(seed=0, options={"command": np.tile([0.5, 0.0, 0.0], (ENVS, 1))})
     costs = []

@@ -21,9 +21,9 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 from gcpo_cli.env.batched import action_space, observation_space
-from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES, EnvConfig
-from gcpo_cli.env.layout import ACTION_DIM
+from gcpo_cli.env.layout import ACTION_DIM, COMMAND_DIM
 from gcpo_cli.env.protocol import FINAL, INFO, STEP, Field, reward_term_names
+from gcpo_cli.env.settings import ETA_NAMES, KAPPA_NAMES, EnvConfig
 from gcpo_cli.errors import RunFailure
 
 _LIVENESS_S = 1.0  # while waiting on a worker, check this often that it is still alive
@@ -112,10 +112,9 @@ def _serve(shard: _Shard, command: str, payload: Any) -> Any:
     raise ValueError(f"unknown worker command '{command}'")
 
 
-def _worker(conn: Connection, plain_cfg: dict, rows: slice, total: int, shm_names: tuple) -> None:
+def _worker(conn: Connection, cfg: EnvConfig, rows: slice, total: int, shm_names: tuple) -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle (it saves)
-    cfg = EnvConfig.from_config(plain_cfg)
     _, width = _columns(reward_term_names(cfg))
     act_shm, res_shm = SharedMemory(shm_names[0]), SharedMemory(shm_names[1])
     shard = _Shard(
@@ -155,8 +154,8 @@ class ProcessVectorEnv(VectorEnv):
     cost_names = KAPPA_NAMES
     eta_names = ETA_NAMES
 
-    def __init__(self, plain_cfg: dict, num_envs: int, workers: int) -> None:
-        cfg = EnvConfig.from_config(plain_cfg)
+    def __init__(self, cfg: EnvConfig, num_envs: int, workers: int) -> None:
+        """``cfg`` goes to each worker pickled: parsed and checked once, by the caller."""
         self.num_envs = num_envs
         self.single_observation_space = observation_space()
         self.single_action_space = action_space(cfg)
@@ -180,7 +179,7 @@ class ProcessVectorEnv(VectorEnv):
             parent, child = ctx.Pipe()
             rows = slice(int(bounds[w]), int(bounds[w + 1]))
             proc = ctx.Process(
-                target=_worker, daemon=True, args=(child, plain_cfg, rows, num_envs, shm_names)
+                target=_worker, daemon=True, args=(child, cfg, rows, num_envs, shm_names)
             )
             proc.start()
             child.close()
@@ -228,7 +227,7 @@ class ProcessVectorEnv(VectorEnv):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         command = None if not options else options.get("command")
         if command is not None:
-            command = np.asarray(command, dtype=float).reshape(self.num_envs, 3)
+            command = np.asarray(command, dtype=float).reshape(self.num_envs, COMMAND_DIM)
         self._call("reset", (seed, command))
         return self._table[:, self._cols["obs"]].astype(np.float32), {}
 
@@ -258,7 +257,7 @@ class ProcessVectorEnv(VectorEnv):
         self._call("curriculum", (noise_scale, reward_scale))
 
     def set_command(self, command: np.ndarray) -> None:
-        self._call("command", np.asarray(command, dtype=float).reshape(self.num_envs, 3))
+        self._call("command", np.asarray(command, dtype=float).reshape(self.num_envs, COMMAND_DIM))
 
     def push(self, env_ids: np.ndarray, force: np.ndarray, duration: np.ndarray) -> None:
         """Push the listed bases (global indices) with world forces (k, 3) N for (k,) s."""

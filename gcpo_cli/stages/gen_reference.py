@@ -27,13 +27,14 @@ from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
-from gcpo_cli.config import from_group
 from gcpo_cli.control.trot import TrotController, TrotParams
 from gcpo_cli.env.commands import Segment, parse_schedule
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names, obs_slices
 from gcpo_cli.env.violations import kappa_rates
 from gcpo_cli.errors import require
+from gcpo_cli.hydra_app import require_batch, resolved
+from gcpo_cli.hydra_configs import from_group
 from gcpo_cli.reference.dataset import (
     ACTION_COLUMNS,
     EXECUTED_COLUMNS,
@@ -41,7 +42,6 @@ from gcpo_cli.reference.dataset import (
     write_dataset,
 )
 from gcpo_cli.runs import data_name, run_dir, save_config, seed_everything, write_json
-from gcpo_cli.stage import require_batch, resolved
 
 _CMD = obs_slices()["command"]
 
@@ -153,10 +153,11 @@ def run(cfg: DictConfig) -> None:
     dt = env_cfg.control_dt
     segments = schedule(cfg, dt, np.random.default_rng(cfg.seed))
     # episodes never hit the time limit inside the schedule, whose commands are not resampled
-    plain["task"]["max_episode_steps"] = sum(s.steps for s in segments) + 1
-    plain["task"]["resample_s"] = None
+    steps = sum(s.steps for s in segments) + 1
+    plain["task"]["max_episode_steps"], plain["task"]["resample_s"] = steps, None  # the sidecar's
+    env_cfg = dataclasses.replace(env_cfg, max_episode_steps=steps, resample_steps=None)
     n = g.num_envs
-    env = make_vector_env(n, plain, workers=g.workers)
+    env = make_vector_env(n, env_cfg, workers=g.workers)
     trot = TrotController.for_env(env_cfg, n, TrotParams.from_config(cfg.controller))
     noise = NoiseInjector(_action_noise(cfg), n, int(cfg.seed))
     log = _Log(n)

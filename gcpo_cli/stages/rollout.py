@@ -13,12 +13,12 @@ from rich.progress import Progress
 from rich.table import Table
 
 from gcpo_cli.control.fixed import ReplayController, StandController, load_targets
-from gcpo_cli.env.config import ETA_NAMES, KAPPA_NAMES
 from gcpo_cli.env.factory import env_config, make_vector_env
+from gcpo_cli.env.settings import ETA_NAMES, KAPPA_NAMES
 from gcpo_cli.env.violations import kappa_rates
 from gcpo_cli.errors import require
+from gcpo_cli.hydra_app import require_batch, resolved
 from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
-from gcpo_cli.stage import require_batch, resolved
 
 CONTROLLERS = ("stand", "replay")
 
@@ -56,7 +56,7 @@ def run(cfg: DictConfig) -> None:
     r = cfg.rollout
     env_cfg = env_config(resolved(cfg))
     steps = int(round(r.duration_s / env_cfg.control_dt))
-    env = make_vector_env(r.num_envs, resolved(cfg), workers=r.workers)
+    env = make_vector_env(r.num_envs, env_cfg, workers=r.workers)
     if r.controller == "stand":
         controller = StandController(
             env_cfg.robot.nominal_q, r.num_envs, env_cfg.control_dt, r.integral_gain

@@ -24,11 +24,12 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from gcpo_cli.config import from_group
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names
 from gcpo_cli.env.workers import WorkerError
 from gcpo_cli.errors import require
+from gcpo_cli.hydra_app import require_batch, resolved
+from gcpo_cli.hydra_configs import from_group
 from gcpo_cli.reference.dataset import load_dataset
 from gcpo_cli.rl.algorithm import AlgParams, plan
 from gcpo_cli.rl.build import make_trainer, policy_arch, validate_algo
@@ -37,7 +38,6 @@ from gcpo_cli.rl.evaluation import EvalParams, PeriodicEvaluation
 from gcpo_cli.rl.finite import NonFinite
 from gcpo_cli.rl.runner import Runner
 from gcpo_cli.runs import run_dir, save_config, seed_everything, write_json
-from gcpo_cli.stage import require_batch, resolved
 
 OWN = "own"  # resume=own: continue in this job's own run directory if it holds a checkpoint
 
@@ -75,7 +75,7 @@ def validate(cfg: DictConfig) -> None:
     if cfg.resume is not None:
         require(Path(str(cfg.resume)).is_dir(), "resume", cfg.resume, "a train run directory")
     cfg = _config(cfg)
-    env_config(resolved(cfg))
+    env = env_config(resolved(cfg))
     t = cfg.train
     require_batch(t, "train")
     require(isinstance(t.n_steps, int) and t.n_steps >= 1, "train.n_steps", t.n_steps, ">= 1")
@@ -89,7 +89,7 @@ def validate(cfg: DictConfig) -> None:
     eval_params(cfg)
     validate_algo(cfg)
     if cfg.algo.name == "gcpo":
-        load_dataset(t.reference, env_config(resolved(cfg)).robot.digest())
+        load_dataset(t.reference, env.robot.digest())
 
 
 def run(cfg: DictConfig) -> None:
@@ -101,7 +101,7 @@ def run(cfg: DictConfig) -> None:
     env_cfg = env_config(plain)
     t = cfg.train
     save_config(cfg, out)
-    env = make_vector_env(int(t.num_envs), plain, workers=int(t.workers))
+    env = make_vector_env(int(t.num_envs), env_cfg, workers=int(t.workers))
     trainer = make_trainer(cfg, env, env_cfg, int(t.n_steps))
     rows: list[dict] = []
     if cfg.resume is not None:
