@@ -13,8 +13,8 @@ constraints:
   eta: {enabled: false}       # collection: only real falls end a stretch of data
 fit_actuator:
   name: anydrive              # data/actuator/<name>.parquet, .pt, .torchscript.pt, .json; auto: anydrive-<digest>
-  logs: null                  # a real drive log (CSV or parquet, format in README) instead of collecting
-  log_rate_hz: null           # its sample rate; null: read from time_s
+  logs: null                  # real drive logs instead of collecting: a path or [a.csv,b.parquet] (format in README)
+  log_rate_hz: null           # every joint's sample rate, checked; null: each joint's own, read from time_s
   collect:                    # gcpo_cli/stages/drive_data.py, fields of CollectParams
     num_envs: 4
     hang_s: 15.0              # base held in the air, joints excited by random steps and chirps
@@ -36,8 +36,9 @@ fit_actuator:
     lr: 1.0e-3
     patience: 10              # epochs without a better validation RMSE before stopping
   split:
-    block_s: 2.0              # time blocks; whole blocks go to validation
+    block_s: 2.0              # time blocks of each segment, shared by its joints; whole blocks go to validation
     val_fraction: 0.2
+    min_blocks: 5             # a short log: block_s halved until there are this many (a block >= 8 histories)
   baseline:                   # the ideal PD the network is compared with, on the same data
     kp: ${actuator.kp}
     kd: ${actuator.kd}

@@ -10,7 +10,7 @@ from conftest import configured, make_batch, sea_params
 
 from gcpo_cli.actuator.analytic import SeaDrive, SeaParams
 from gcpo_cli.actuator.fit import TrainParams, fit, predict, rmse, samples, split_blocks
-from gcpo_cli.actuator.logs import DriveSegment, read_log, write_log
+from gcpo_cli.actuator.logs import DriveSegment, read_log, segment_series, write_log
 from gcpo_cli.actuator.network import HISTORY, ActuatorNet, load, save
 from gcpo_cli.errors import GcpoError
 from gcpo_cli.robot import JOINT_NAMES
@@ -80,7 +80,7 @@ def synthetic_segments(rng, n_seg: int = 4, steps: int = 1200) -> list[DriveSegm
 
 
 def test_fit_drives_validation_error_down_on_a_known_law(rng):
-    rows = samples(synthetic_segments(rng), spacing=3, block_steps=200)
+    rows = samples(segment_series(synthetic_segments(rng), DT), spacing=3, block_s=200 * DT)
     assert rows.x.shape[1] == 2 * HISTORY and len(rows.x) == len(rows.y)
     val = split_blocks(rows.block, 0.25, seed=0)
     assert not set(rows.block[val]) & set(rows.block[~val])  # whole blocks on one side
@@ -110,7 +110,7 @@ def test_fit_drives_validation_error_down_on_a_known_law(rng):
 
 def test_samples_use_the_history_of_their_own_block(rng):
     seg = synthetic_segments(rng, 1, 40)[0]
-    rows = samples([seg], spacing=3, block_steps=10)
+    rows = samples(segment_series([seg], DT), spacing=3, block_s=10 * DT)
     assert rows.step.min() == 6 and set(rows.step % 10) == {6, 7, 8, 9}
     r = np.flatnonzero((rows.step == 17) & (rows.joint == 5))[0]
     err = seg.desired_position - seg.position
@@ -189,12 +189,13 @@ def test_log_round_trip_and_resampling(tmp_path, rng):
     segs = synthetic_segments(rng, 2, 50)
     write_log(tmp_path / "log.parquet", segs, DT)
     again = read_log(tmp_path / "log.parquet", DT)
-    assert len(again) == 2
-    np.testing.assert_allclose(again[1].torque, segs[1].torque)
+    assert len(again) == 24 and {s.source for s in again} == {0, 1}
+    (knee,) = [s for s in again if s.source == 1 and s.joint == 8]
+    np.testing.assert_allclose(knee.torque, segs[1].torque[:, 8])
     write_csv(tmp_path / "slow.csv", good_log(steps=11, dt=2 * DT))  # 200 Hz, 0.05 s
-    (seg,) = read_log(tmp_path / "slow.csv", DT, rate_hz=200)
-    assert len(seg) == 21
-    np.testing.assert_allclose(seg.velocity[:, 0], np.cos(np.arange(21) * DT), atol=1e-5)
+    series = read_log(tmp_path / "slow.csv", DT, rate_hz=200)
+    assert len(series) == 12 and {len(s) for s in series} == {21}
+    np.testing.assert_allclose(series[0].velocity, np.cos(np.arange(21) * DT), atol=1e-5)
 
 
 @pytest.mark.parametrize(

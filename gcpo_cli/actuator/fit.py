@@ -2,8 +2,9 @@
 
 Rows are (joint, control step) pairs with their input history; the split into training and
 validation is by time block, not by row, so that neighbouring, nearly identical samples never
-sit on both sides. Adam on the mean squared torque error; training stops when the validation
-error has not improved for ``patience`` epochs and the best weights are kept.
+sit on both sides (nor the same instants of two joints of one robot). Adam on the mean squared
+torque error; training stops when the validation error has not improved for ``patience`` epochs
+and the best weights are kept.
 """
 
 from __future__ import annotations
@@ -14,8 +15,9 @@ import numpy as np
 import torch
 from rich.progress import Progress
 
-from gcpo_cli.actuator.logs import DriveSegment
+from gcpo_cli.actuator.logs import DriveSeries
 from gcpo_cli.actuator.network import HISTORY, ActuatorNet
+from gcpo_cli.errors import GcpoError
 
 
 @dataclass
@@ -23,53 +25,86 @@ class Samples:
     x: np.ndarray  # (R, 6) network inputs
     y: np.ndarray  # (R,) measured torque
     block: np.ndarray  # (R,) time block each row belongs to (for the split)
-    step: np.ndarray  # (R,) control step within its segment
+    step: np.ndarray  # (R,) control step within its series
+    time: np.ndarray  # (R,) s from the start of its segment
+    source: np.ndarray  # (R,) segment (of one log) the row comes from
     joint: np.ndarray  # (R,) joint index
     desired_position: np.ndarray  # (R,) for the ideal-PD baseline
     position: np.ndarray
     velocity: np.ndarray
 
 
-def samples(segments: list[DriveSegment], spacing: int, block_steps: int) -> Samples:
-    """Every (step, joint) with a full input history inside its own time block."""
+def samples(series: list[DriveSeries], spacing: int, block_s: float) -> Samples:
+    """Every step with a full input history inside its own time block.
+
+    Blocks are ``block_s`` windows of time from the start of each segment, shared by all joints
+    of the segment; as a row's history never reaches into another block, no measured sample
+    feeds both a training and a validation row (the gap at each edge is the history window)."""
+    span = (HISTORY - 1) * spacing
     lags = np.arange(HISTORY) * spacing
+    local = [np.floor(s.time / block_s + 1e-9).astype(int) for s in series]
+    width: dict[int, int] = {}
+    for s, b in zip(series, local, strict=True):
+        width[s.source] = max(width.get(s.source, 0), int(b[-1]) + 1 if len(b) else 0)
+    offset, total = {}, 0
+    for source in sorted(width):
+        offset[source], total = total, total + width[source]
     parts: list[dict[str, np.ndarray]] = []
-    first_block = 0
-    for seg in segments:
-        error = seg.desired_position - seg.position
-        t = np.arange(len(seg))
-        block = first_block + t // block_steps
-        keep = t[(t % block_steps) >= lags[-1]]  # history never reaches into another block
+    for s, b in zip(series, local, strict=True):
+        k = np.arange(span, len(s))
+        keep = k[b[k] == b[k - span]]  # history inside the row's own block
         if len(keep) == 0:
-            first_block = int(block[-1]) + 1
             continue
         hist = keep[:, None] - lags[None, :]  # (K, 3)
-        x = np.concatenate([error[hist], seg.velocity[hist]], axis=1)  # (K, 6, 12)
+        error = s.desired_position - s.position
         parts.append(
             {
-                "x": x.transpose(0, 2, 1).reshape(-1, 2 * HISTORY),
-                "y": seg.torque[keep].reshape(-1),
-                "block": np.repeat(block[keep], 12),
-                "step": np.repeat(keep, 12),
-                "joint": np.tile(np.arange(12), len(keep)),
-                "desired_position": seg.desired_position[keep].reshape(-1),
-                "position": seg.position[keep].reshape(-1),
-                "velocity": seg.velocity[keep].reshape(-1),
+                "x": np.concatenate([error[hist], s.velocity[hist]], axis=1),
+                "y": s.torque[keep],
+                "block": offset[s.source] + b[keep],
+                "step": keep,
+                "time": s.time[keep],
+                "source": np.full(len(keep), s.source),
+                "joint": np.full(len(keep), s.joint),
+                "desired_position": s.desired_position[keep],
+                "position": s.position[keep],
+                "velocity": s.velocity[keep],
             }
         )
-        first_block = int(block[-1]) + 1
     if not parts:
-        raise ValueError("no sample has a full input history; the log is too short")
+        raise GcpoError(
+            f"fit_actuator.logs: no sample has a full input history ({span + 1} control steps "
+            "inside one time block); the data is too short"
+        )
     return Samples(**{k: np.concatenate([p[k] for p in parts]) for k in parts[0]})
 
 
+def blocked_samples(
+    series: list[DriveSeries], spacing: int, block_s: float, min_blocks: int, dt: float
+) -> tuple[Samples, float]:
+    """The rows and the block length used: ``block_s``, halved while the data holds fewer than
+    ``min_blocks`` blocks (a short log) and a block still spans 8 input histories."""
+    shortest = 8 * (HISTORY - 1) * spacing * dt
+    while True:
+        rows = samples(series, spacing, block_s)
+        if len(np.unique(rows.block)) >= min_blocks or block_s / 2 < shortest:
+            break
+        block_s /= 2
+    n = len(np.unique(rows.block))
+    if n < 2:
+        raise GcpoError(
+            f"fit_actuator.logs: the data holds {n} time block of {block_s:.3g} s with a full "
+            "input history; holding out validation needs at least 2 (a longer log, or several)"
+        )
+    return rows, block_s
+
+
 def split_blocks(blocks: np.ndarray, val_fraction: float, seed: int) -> np.ndarray:
-    """A boolean validation mask over rows: a random ``val_fraction`` of the time blocks."""
+    """A boolean validation mask over rows: a random ``val_fraction`` of the time blocks, at
+    least one and never all of them."""
     unique = np.unique(blocks)
     rng = np.random.default_rng(seed)
-    n_val = max(1, int(round(val_fraction * len(unique))))
-    if n_val >= len(unique):
-        raise ValueError(f"{len(unique)} time blocks cannot be split {val_fraction:.0%} validation")
+    n_val = min(len(unique) - 1, max(1, int(round(val_fraction * len(unique)))))
     val = rng.choice(unique, size=n_val, replace=False)
     return np.isin(blocks, val)
 

@@ -2,7 +2,7 @@
 
 One row per sample and joint (long format), CSV or parquet, columns
 
-    time_s            s, increasing within a segment and joint, one fixed rate for the whole log
+    time_s            s, increasing within a segment and joint
     joint             one of the robot's joint names (LF_HAA ... RH_KFE)
     desired_position  rad, the target sent to the drive
     position          rad, measured
@@ -10,8 +10,10 @@ One row per sample and joint (long format), CSV or parquet, columns
     torque            Nm, measured
     segment           optional integer: rows of different segments are not continuous in time
 
-All 12 joints are sampled at the same instants. A log at another rate than the control step is
-resampled to it by linear interpolation. Rows are counted from 1 after the header in errors.
+A log may hold any non-empty subset of the 12 joints (one drive on a test bench is enough).
+Each joint is its own series: sampled at its own fixed rate and instants, which other joints
+need not share. A joint at another rate than the control step is resampled to it by linear
+interpolation on its own grid. Rows are counted from 1 after the header in errors.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ RATE_TOLERANCE = 0.01  # relative spread of the sample spacing accepted as one r
 
 @dataclass
 class DriveSegment:
-    """One continuous stretch of drive data at the control rate, (T, 12) per signal."""
+    """One continuous stretch of collected drive data at the control rate, (T, 12) per signal."""
 
     desired_position: np.ndarray
     position: np.ndarray
@@ -44,8 +46,35 @@ class DriveSegment:
         return len(self.torque)
 
 
+@dataclass
+class DriveSeries:
+    """One joint's continuous stretch at the control rate, (T,) per signal. ``time`` counts from
+    the start of its segment (``source``, unique over all logs), so that series of one segment
+    share their time blocks in the validation split whatever instants each was sampled at."""
+
+    joint: int
+    source: int
+    time: np.ndarray
+    desired_position: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    torque: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.torque)
+
+
+def segment_series(segments: list[DriveSegment], dt: float) -> list[DriveSeries]:
+    """Collected segments as per-joint series (all 12 joints, one segment a source)."""
+    return [
+        DriveSeries(j, k, np.arange(len(seg)) * dt, *(getattr(seg, s)[:, j] for s in SIGNALS))
+        for k, seg in enumerate(segments)
+        for j in range(12)
+    ]
+
+
 def write_log(path: Path, segments: list[DriveSegment], dt: float) -> None:
-    """Write segments in the documented format (atomically)."""
+    """Write collected segments in the documented format (atomically)."""
     parts = []
     for k, seg in enumerate(segments):
         t = np.arange(len(seg)) * dt
@@ -68,9 +97,36 @@ def _fail(path: Path, row: int | None, column: str, problem: str) -> GcpoError:
     return GcpoError(f"{path}: {where}: {problem}")
 
 
-def read_log(path: str | Path, dt: float, rate_hz: float | None = None) -> list[DriveSegment]:
-    """Read and check a drive log; resample it to the control step ``dt`` where needed."""
+def read_logs(paths: list[str], dt: float, rate_hz: float | None = None) -> list[DriveSeries]:
+    """Every log's series, each file's segments sources of their own."""
+    series: list[DriveSeries] = []
+    for path in paths:
+        series += read_log(
+            path, dt, rate_hz, first_source=1 + max((s.source for s in series), default=-1)
+        )
+    return series
+
+
+def read_log(
+    path: str | Path, dt: float, rate_hz: float | None = None, first_source: int = 0
+) -> list[DriveSeries]:
+    """Read and check one drive log; resample each joint to the control step ``dt`` where
+    needed. Its segments are numbered from ``first_source``."""
     path = Path(path)
+    table = _read_table(path)
+    if "segment" not in table.columns:
+        table["segment"] = 0
+    spacing = _sample_spacing(path, table, rate_hz)
+    series = []
+    for source, (_, part) in enumerate(table.groupby("segment", sort=False), first_source):
+        start = float(part["time_s"].min())
+        for joint, rows in part.groupby("joint", sort=False):
+            series.append(_to_control_rate(rows, joint, source, start, spacing[joint], dt))
+    return series
+
+
+def _read_table(path: Path) -> pd.DataFrame:
+    """The log's rows, every column checked: present, numbers finite, joints known, not empty."""
     if not path.is_file():
         raise GcpoError(f"fit_actuator.logs: no drive log at '{path}'")
     if path.suffix not in (".csv", ".parquet"):
@@ -85,6 +141,14 @@ def read_log(path: str | Path, dt: float, rate_hz: float | None = None) -> list[
             f"{path}: missing column(s) {', '.join(missing)}; expected {', '.join(COLUMNS)}"
             " (and optionally segment)"
         )
+    if table.empty:
+        raise _fail(
+            path,
+            0,
+            "joint",
+            f"no samples; expected rows of one or more of {', '.join(JOINT_NAMES)}",
+        )
+    table = table.reset_index(drop=True)
     for column in ("time_s", *SIGNALS):
         values = pd.to_numeric(table[column], errors="coerce").to_numpy(dtype=float)
         bad = np.flatnonzero(~np.isfinite(values))
@@ -101,78 +165,58 @@ def read_log(path: str | Path, dt: float, rate_hz: float | None = None) -> list[
             "joint",
             f"{table['joint'].iloc[unknown[0]]!r} is not one of {', '.join(JOINT_NAMES)}",
         )
-    if "segment" not in table.columns:
-        table["segment"] = 0
-    log_dt = _sample_spacing(path, table, rate_hz)
-    segments = []
-    for _, part in table.groupby("segment", sort=False):
-        segments.append(_to_control_rate(path, part, log_dt, dt))
-    return segments
+    return table
 
 
-def _sample_spacing(path: Path, table: pd.DataFrame, rate_hz: float | None) -> float:
-    """The one sample spacing of the log, checked row by row."""
-    spacing = None
+def _sample_spacing(path: Path, table: pd.DataFrame, rate_hz: float | None) -> dict[str, float]:
+    """Each joint's one sample spacing (over all segments of the log), checked row by row."""
+    spacing: dict[str, float] = {}
     for (_, joint), part in table.groupby(["segment", "joint"], sort=False):
         t = part["time_s"].to_numpy()
         step = np.diff(t)
         back = np.flatnonzero(step <= 0)
         if len(back):
-            row = int(part.index[back[0] + 1])
             raise _fail(
                 path,
-                row,
+                int(part.index[back[0] + 1]),
                 "time_s",
                 f"time does not increase for {joint} ({t[back[0]]} then {t[back[0] + 1]})",
             )
         if len(step) == 0:
-            continue
-        spacing = float(np.median(step)) if spacing is None else spacing
-        off = np.flatnonzero(np.abs(step - spacing) > RATE_TOLERANCE * spacing)
-        if len(off):
-            row = int(part.index[off[0] + 1])
             raise _fail(
                 path,
-                row,
+                int(part.index[0]),
+                "time_s",
+                f"a single sample of {joint} in segment {part['segment'].iloc[0]}; "
+                "a series needs two or more",
+            )
+        spacing.setdefault(joint, float(np.median(step)))
+        off = np.flatnonzero(np.abs(step - spacing[joint]) > RATE_TOLERANCE * spacing[joint])
+        if len(off):
+            raise _fail(
+                path,
+                int(part.index[off[0] + 1]),
                 "time_s",
                 f"mixed rates: a step of {step[off[0]]:.6g} s where "
-                f"the log runs at {spacing:.6g} s ({1 / spacing:.6g} Hz)",
+                f"{joint} runs at {spacing[joint]:.6g} s ({1 / spacing[joint]:.6g} Hz)",
             )
-    if spacing is None:
-        raise GcpoError(f"{path}: column 'time_s': fewer than two samples per joint")
-    if rate_hz is not None and abs(1.0 / spacing - rate_hz) > RATE_TOLERANCE * rate_hz:
-        raise GcpoError(
-            f"fit_actuator.log_rate_hz = {rate_hz}: '{path}' is sampled at "
-            f"{1 / spacing:.6g} Hz (column 'time_s')"
-        )
+    for joint, s in spacing.items():
+        if rate_hz is not None and abs(1.0 / s - rate_hz) > RATE_TOLERANCE * rate_hz:
+            raise GcpoError(
+                f"fit_actuator.log_rate_hz = {rate_hz}: {joint} in '{path}' is sampled at "
+                f"{1 / s:.6g} Hz (column 'time_s')"
+            )
     return spacing
 
 
-def _to_control_rate(path: Path, part: pd.DataFrame, log_dt: float, dt: float) -> DriveSegment:
-    by_joint = {j: g for j, g in part.groupby("joint", sort=False)}
-    absent = [j for j in JOINT_NAMES if j not in by_joint]
-    if absent:
-        raise _fail(
-            path,
-            int(part.index[0]),
-            "joint",
-            f"segment {part['segment'].iloc[0]} has no "
-            f"samples of {', '.join(absent)}; all 12 joints are needed",
-        )
-    t = by_joint[JOINT_NAMES[0]]["time_s"].to_numpy()
-    for j in JOINT_NAMES[1:]:
-        tj = by_joint[j]["time_s"].to_numpy()
-        if len(tj) != len(t) or np.abs(tj - t).max() > 0.1 * log_dt:
-            raise _fail(
-                path,
-                int(by_joint[j].index[0]),
-                "time_s",
-                f"{j} is not sampled at the same instants as {JOINT_NAMES[0]}",
-            )
+def _to_control_rate(
+    rows: pd.DataFrame, joint: str, source: int, start: float, log_dt: float, dt: float
+) -> DriveSeries:
+    """One joint's rows of one segment on its own control-rate grid, from its first sample."""
+    t = rows["time_s"].to_numpy()
     resample = abs(log_dt - dt) > RATE_TOLERANCE * dt
     grid = np.arange(t[0], t[-1] + 1e-9, dt) if resample else t
-    signals = {}
-    for s in SIGNALS:
-        cols = [by_joint[j][s].to_numpy() for j in JOINT_NAMES]
-        signals[s] = np.column_stack([np.interp(grid, t, c) for c in cols] if resample else cols)
-    return DriveSegment(**signals)
+    signals = [
+        np.interp(grid, t, rows[s].to_numpy()) if resample else rows[s].to_numpy() for s in SIGNALS
+    ]
+    return DriveSeries(JOINT_NAMES.index(joint), source, grid - start, *signals)

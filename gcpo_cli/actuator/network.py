@@ -2,7 +2,8 @@
 
 An MLP with softsign activations maps the joint position error (target - measured) and the joint
 velocity, each at the current control step and two earlier samples ``spacing`` steps apart, to
-the joint torque; one network serves all 12 joints. The input and output normalisation are
+the joint torque; one network serves all 12 joints, whichever joints its data came from (the
+sidecar and ``meta["joints"]`` name them). The input and output normalisation are
 buffers of the module, so they travel with the weights, into the TorchScript copy too.
 """
 

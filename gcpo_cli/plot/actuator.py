@@ -30,23 +30,31 @@ def validation_frame(joint, block, step, measured, network, ideal_pd) -> pd.Data
     )
 
 
+def shown_joint(frame: pd.DataFrame) -> str:
+    """The joint whose trace is drawn: the first knee in the data (the hardest joints), else
+    the first joint (a log may hold any subset)."""
+    present = [j for j in JOINT_NAMES if j in set(frame["joint"])]
+    return next((j for j in present if j.endswith("_KFE")), present[0])
+
+
 def torque_fit(frame: pd.DataFrame, dt: float, title: str = ""):
-    """Measured, network and ideal-PD torque over the busiest held-out block of LF_KFE;
-    predicted vs measured over all held-out rows; the histogram of both models' errors."""
+    """Measured, network and ideal-PD torque over the busiest held-out block of the shown
+    joint; predicted vs measured over all held-out rows; the histogram of both models' errors."""
     import matplotlib.pyplot as plt
 
+    joint = shown_joint(frame)
     with styled():
         fig, (ax, bx, cx) = plt.subplots(
             1, 3, figsize=(12, 3.6), gridspec_kw={"width_ratios": [2, 1, 1]}
         )
-        knee = frame[frame["joint"] == "LF_KFE"]
+        knee = frame[frame["joint"] == joint]
         busiest = knee.groupby("block")["measured_nm"].std().idxmax()
         sel = knee[knee["block"] == busiest]
         t = (sel["step"] - sel["step"].iloc[0]) * dt
         ax.plot(t, sel["measured_nm"], "k", lw=1.5, label="measured")
         ax.plot(t, sel["network_nm"], "C0", lw=1, label="actuator network")
         ax.plot(t, sel["ideal_pd_nm"], "C3--", lw=1, label="ideal PD")
-        ax.set(xlabel="time in held-out block (s)", ylabel="LF_KFE torque (N m)", title=title)
+        ax.set(xlabel="time in held-out block (s)", ylabel=f"{joint} torque (N m)", title=title)
         ax.legend()
         shown = frame.iloc[:: max(1, len(frame) // 5000)]
         for column, c, name in (("ideal_pd_nm", "C3", "ideal PD"), ("network_nm", "C0", "network")):
@@ -64,7 +72,7 @@ def torque_fit(frame: pd.DataFrame, dt: float, title: str = ""):
         bx.set(
             xlabel="measured torque (N m)",
             ylabel="predicted torque (N m)",
-            title="all joints, held out",
+            title="all joints in the data, held out",
         )
         bx.legend(markerscale=4)
         errors = {
@@ -78,7 +86,8 @@ def torque_fit(frame: pd.DataFrame, dt: float, title: str = ""):
         cx.set(xlabel="prediction error (N m)", ylabel="held-out samples", title="error")
         cx.legend()
     rmse = {k: float(np.sqrt(np.mean(e**2))) for k, e in errors.items()}
-    return fig, {"rmse_nm": rmse, "block_shown": int(busiest), "edges_nm": edges.tolist()}
+    numbers = {"rmse_nm": rmse, "joint_shown": joint, "block_shown": int(busiest)}
+    return fig, {**numbers, "edges_nm": edges.tolist()}
 
 
 def actuator(runs: list[Path], out: Path, fmt: str) -> list[Path]:

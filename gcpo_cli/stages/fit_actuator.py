@@ -1,6 +1,8 @@
-"""``gcpo fit-actuator``: drive data (collected or a user's log) -> the actuator network.
+"""``gcpo fit-actuator``: drive data (collected or a user's logs) -> the actuator network.
 
-The network is compared with the ideal PD model on the same held-out time blocks; both RMSEs go
+A user's logs may hold any subset of the joints; the one network is fitted to all of them and
+the joints the data came from are named in ``summary.json`` and the sidecar. The network is
+compared with the ideal PD model on the same held-out time blocks; both RMSEs go
 to ``summary.json`` and the sidecar. Outputs: ``data/actuator/<name>.parquet`` (collected data,
 in the documented log format), ``<name>.pt`` (weights, normaliser and architecture, for
 ``torch.load(weights_only=True)``), ``<name>.torchscript.pt`` and ``<name>.json``; in the run
@@ -19,13 +21,21 @@ from omegaconf import DictConfig
 from rich.console import Console
 from rich.table import Table
 
-from gcpo_cli.actuator.fit import TrainParams, fit, predict, rmse, samples, split_blocks
-from gcpo_cli.actuator.logs import read_log, write_log
-from gcpo_cli.actuator.network import save
+from gcpo_cli.actuator.fit import (
+    Samples,
+    TrainParams,
+    blocked_samples,
+    fit,
+    predict,
+    rmse,
+    split_blocks,
+)
+from gcpo_cli.actuator.logs import DriveSeries, read_logs, segment_series, write_log
+from gcpo_cli.actuator.network import HISTORY, save
 from gcpo_cli.config import from_group
 from gcpo_cli.control.trot import TrotParams
 from gcpo_cli.env.factory import env_config
-from gcpo_cli.errors import require
+from gcpo_cli.errors import GcpoError, require
 from gcpo_cli.plot.actuator import VALIDATION, torque_fit, validation_frame
 from gcpo_cli.plot.figure import save as save_figure
 from gcpo_cli.robot import JOINT_NAMES
@@ -45,6 +55,25 @@ def _collect_params(cfg: DictConfig) -> CollectParams:
     c = dict(cfg.fit_actuator.collect)
     c["chirp_hz"], c["piece_s"] = tuple(c["chirp_hz"]), tuple(c["piece_s"])
     return from_group(CollectParams, c, "fit_actuator.collect")
+
+
+def log_paths(logs) -> list[str] | None:
+    """``fit_actuator.logs``: null (collect), one path or a non-empty list of paths."""
+    if logs is None:
+        return None
+    paths = [logs] if isinstance(logs, str) else list(logs)
+    if not paths or not all(isinstance(p, str) and p for p in paths):
+        raise GcpoError(
+            f"fit_actuator.logs: {paths!r}, expected a drive log's path or a non-empty list of "
+            "them ([a.csv,b.parquet]), or null to collect data"
+        )
+    return paths
+
+
+def _rows(series: list[DriveSeries], cfg: DictConfig, dt: float) -> tuple[Samples, float]:
+    f = cfg.fit_actuator
+    spacing = int(f.network.spacing)
+    return blocked_samples(series, spacing, float(f.split.block_s), int(f.split.min_blocks), dt)
 
 
 def validate(cfg: DictConfig) -> None:
@@ -73,8 +102,6 @@ def validate(cfg: DictConfig) -> None:
             "durations >= 0 s, not all zero",
         )
         TrotParams.from_config(cfg.controller)
-    else:
-        read_log(f.logs, env.control_dt, f.log_rate_hz)
     hidden = list(f.network.hidden)
     require(
         len(hidden) >= 1 and all(isinstance(h, int) and h >= 1 for h in hidden),
@@ -100,6 +127,15 @@ def validate(cfg: DictConfig) -> None:
         "a fraction in (0, 1)",
     )
     require(f.split.block_s > 0, "fit_actuator.split.block_s", f.split.block_s, "> 0 s")
+    require(
+        isinstance(f.split.min_blocks, int) and f.split.min_blocks >= 2,
+        "fit_actuator.split.min_blocks",
+        f.split.min_blocks,
+        "an integer >= 2",
+    )
+    paths = log_paths(f.logs)
+    if paths is not None:  # every check of the data before anything is written
+        _rows(read_logs(paths, env.control_dt, f.log_rate_hz), cfg, env.control_dt)
 
 
 def run(cfg: DictConfig) -> None:
@@ -112,18 +148,21 @@ def run(cfg: DictConfig) -> None:
     data_dir = Path("data") / "actuator"
     name = data_name(cfg, f.name, "anydrive")
     start = time.perf_counter()
-    if f.logs is None:
+    paths = log_paths(f.logs)
+    if paths is None:
         trot = TrotParams.from_config(cfg.controller)
         segments = collect(env_cfg, _collect_params(cfg), int(cfg.seed), trot, tty)
-        source = str(data_dir / f"{name}.parquet")
+        series = segment_series(segments, dt)
+        sources = [str(data_dir / f"{name}.parquet")]
     else:
-        segments = read_log(f.logs, dt, f.log_rate_hz)
-        source = str(f.logs)
+        series = read_logs(paths, dt, f.log_rate_hz)
+        sources = paths
     collect_s = time.perf_counter() - start
 
     spacing = int(f.network.spacing)
-    rows = samples(segments, spacing, max(1, int(round(f.split.block_s / dt))))
+    rows, block_s = _rows(series, cfg, dt)
     val = split_blocks(rows.block, float(f.split.val_fraction), int(cfg.seed))
+    joints = [JOINT_NAMES[k] for k in np.unique(rows.joint)]
     start = time.perf_counter()
     result = fit(
         list(f.network.hidden),
@@ -153,26 +192,27 @@ def run(cfg: DictConfig) -> None:
             "train": rmse(ideal[~val], rows.y[~val]),
         },
     }
-    per_joint = {
-        j: {
-            "network": rmse(net_pred[val & (rows.joint == k)], rows.y[val & (rows.joint == k)]),
-            "ideal_pd": rmse(ideal[val & (rows.joint == k)], rows.y[val & (rows.joint == k)]),
-        }
-        for k, j in enumerate(JOINT_NAMES)
-    }
 
     out = run_dir()
-    if f.logs is None:
+    if paths is None:
         write_log(data_dir / f"{name}.parquet", segments, dt)
     info = {
         "stage": "fit-actuator",
         "seed": cfg.seed,
-        "data": source,
+        "data": sources,
+        "joints": joints,
         "control_dt": dt,
-        "segments": len(segments),
+        "segments": len(np.unique(rows.source)),
         "samples": {"train": int((~val).sum()), "val": int(val.sum())},
+        "split": {
+            "block_s": block_s,
+            "blocks": {
+                "train": len(np.unique(rows.block[~val])),
+                "val": len(np.unique(rows.block[val])),
+            },
+            "gap_steps": (HISTORY - 1) * spacing,
+        },
         "rmse_nm": scores,
-        "val_rmse_per_joint_nm": per_joint,
         "ratio_network_to_ideal_pd": scores["network"]["val"] / scores["ideal_pd"]["val"],
         "epochs_run": len(result.val_rmse),
         "best_epoch": result.best_epoch,
@@ -181,10 +221,11 @@ def run(cfg: DictConfig) -> None:
         "baseline": dict(b),
         "network": {"hidden": list(f.network.hidden), "spacing": spacing},
     }
+    if len(joints) > 1:
+        info["val_rmse_per_joint_nm"] = _per_joint(rows, val, net_pred, ideal)
     weights = data_dir / f"{name}.pt"
-    ts_path = save(
-        result.net, weights, spacing, {"seed": int(cfg.seed), "data": source, "kp": float(b.kp)}
-    )
+    meta = {"seed": int(cfg.seed), "data": sources, "joints": joints, "kp": float(b.kp)}
+    ts_path = save(result.net, weights, spacing, meta)
     write_json(weights.with_suffix(".json"), {**info, "config": plain, "run_dir": str(out)})
     held_out = validation_frame(
         rows.joint[val], rows.block[val], rows.step[val], rows.y[val], net_pred[val], ideal[val]
@@ -203,12 +244,29 @@ def run(cfg: DictConfig) -> None:
             "fit_s": fit_s,
         },
     )
-    Console().print(_table(scores))
+    Console().print(_table(scores, joints))
     Console().print(f"wrote {weights}, {ts_path} and {out / 'summary.json'}")
 
 
-def _table(scores: dict) -> Table:
-    table = Table(title="torque RMSE on held-out time blocks (Nm)")
+def _per_joint(
+    rows: Samples, val: np.ndarray, net_pred: np.ndarray, ideal: np.ndarray
+) -> dict[str, dict]:
+    """Validation RMSE of both models and the held-out sample count, per joint in the data."""
+    out = {}
+    for k in np.unique(rows.joint):
+        sel = val & (rows.joint == k)
+        held = sel.any()  # a joint logged only outside the held-out blocks has no figures
+        out[JOINT_NAMES[k]] = {
+            "network": rmse(net_pred[sel], rows.y[sel]) if held else None,
+            "ideal_pd": rmse(ideal[sel], rows.y[sel]) if held else None,
+            "samples": int(sel.sum()),
+        }
+    return out
+
+
+def _table(scores: dict, joints: list[str]) -> Table:
+    which = "all 12 joints" if len(joints) == 12 else ", ".join(joints)
+    table = Table(title=f"torque RMSE on held-out time blocks (Nm), {which}")
     for col in ("model", "validation", "training"):
         table.add_column(col)
     for name, s in scores.items():

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import pickle
+import re
 from pathlib import Path
 
 import numpy as np
@@ -99,6 +100,10 @@ def _drive_log(cwd: Path, damage: str) -> Path:
         log.loc[30, "velocity"] = np.nan
     elif damage == "time":
         log.loc[log.index[(log.joint == "LF_KFE")][10], "time_s"] = 0.0
+    elif damage == "empty":  # the header alone: no joint at all
+        log = log.iloc[:0]
+    elif damage == "unknown":
+        log.loc[17, "joint"] = "LF_KNEE"
     path = cwd / f"log_{damage}.csv"
     log.to_csv(path, index=False)
     return path
@@ -178,6 +183,22 @@ CASES = {
         ("fit-actuator", "debug=smoke", "fit_actuator.logs={log_time}"),
         "time does not increase for LF_KFE",
     ),
+    "drive log: no joint's samples": (
+        ("fit-actuator", "debug=smoke", "fit_actuator.logs={log_empty}"),
+        "log_empty.csv: row 1, column 'joint': no samples",
+    ),
+    "drive log: unknown joint": (
+        ("fit-actuator", "debug=smoke", "fit_actuator.logs={log_unknown}"),
+        "log_unknown.csv: row 18, column 'joint': 'LF_KNEE' is not one of",
+    ),
+    "drive logs: empty list": (
+        ("fit-actuator", "debug=smoke", "fit_actuator.logs=[]"),
+        "fit_actuator.logs: [], expected a drive log's path or a non-empty list",
+    ),
+    "drive logs: the second one broken": (
+        ("fit-actuator", "debug=smoke", "fit_actuator.logs=[{log_fine},{log_nan}]"),
+        "log_nan.csv: row 31, column 'velocity'",
+    ),
     # plot and reproduce
     "plot: run without traces": (("plot", "kde", "{evaluate_stub}"), "traces.parquet"),
     "plot: run without metrics": (("plot", "curves", "{train_stub}"), "metrics.csv"),
@@ -187,10 +208,7 @@ CASES = {
 
 def _inputs(cwd: Path, args: tuple[str, ...]) -> tuple[str, ...]:
     made = {}
-    for arg in args:
-        if "{" not in arg:
-            continue
-        key = arg[arg.index("{") + 1 : arg.index("}")]
+    for key in re.findall(r"\{(\w+)\}", " ".join(args)):
         if key.startswith("ref_"):
             made[key] = _reference(cwd, key[4:])
         elif key.startswith("log_"):
