@@ -33,6 +33,7 @@ fit_actuator:
   train:                      # gcpo_cli/actuator/fit.py, fields of TrainParams
     epochs: 200
     batch_size: 2048
+    min_batches: 32           # Adam steps an epoch at least: a short log's batches are smaller
     lr: 1.0e-3
     patience: 10              # epochs without a better validation RMSE before stopping
   split:

@@ -15,9 +15,18 @@ from conftest import configured, sea_params
 from test_cli import REPO, gcpo, run_dirs
 
 from gcpo_cli.actuator.analytic import SeaDrive
-from gcpo_cli.actuator.fit import blocked_samples, samples, split_blocks
+from gcpo_cli.actuator.fit import (
+    TrainParams,
+    blocked_samples,
+    fit,
+    predict,
+    rmse,
+    samples,
+    split_blocks,
+)
 from gcpo_cli.actuator.logs import read_log, read_logs
 from gcpo_cli.errors import GcpoError
+from gcpo_cli.hydra_configs import compose
 from gcpo_cli.robot import JOINT_NAMES
 from gcpo_cli.stages.drive_data import CollectParams, excitation
 
@@ -179,6 +188,28 @@ def test_a_short_single_joint_log_gets_shorter_blocks_and_a_too_short_one_an_err
     tiny = read_logs([str(tmp_path / "tiny.csv")], DT)
     with pytest.raises(GcpoError, match="holds 1 time block of 0.125 s"):
         blocked_samples(tiny, spacing=3, block_s=2.0, min_blocks=5, dt=DT)
+
+
+def test_a_short_single_joint_log_fits_with_the_default_training(tmp_path):
+    """Issue 22's case, 5.7 s of one drive at 400 Hz (about 2,000 rows, one default batch): the
+    batches shrink so that an epoch is still ``min_batches`` steps, and the fit beats the ideal
+    PD on both sides of the split (with one batch an epoch it stopped after 47 steps, at 4.3 Nm
+    on its own training data against the PD's 2.8)."""
+    joint_rows(bench(5.7), "LH_KFE", every=4, offset=0).to_csv(tmp_path / "one.csv", index=False)
+    rows, _ = blocked_samples(read_logs([str(tmp_path / "one.csv")], DT), 3, 2.0, 5, DT)
+    val = split_blocks(rows.block, 0.2, seed=0)
+    params = configured(TrainParams, "fit_actuator", "fit_actuator.train")
+    assert params.batch_for(int((~val).sum())) < params.batch_size
+    result = fit([32, 32, 32], rows.x[~val], rows.y[~val], rows.x[val], rows.y[val], params, 0)
+    b = compose("fit_actuator").fit_actuator.baseline  # the ideal PD the stage compares with
+    ideal = np.clip(
+        b.kp * (rows.desired_position - rows.position) - b.kd * rows.velocity,
+        -b.torque_limit,
+        b.torque_limit,
+    )
+    for side in (~val, val):
+        network = rmse(predict(result.net, rows.x[side]), rows.y[side])
+        assert network < 0.5 * rmse(ideal[side], rows.y[side]), int(side.sum())
 
 
 def test_joints_with_their_own_rates_are_each_checked_for_mixed_rates(tmp_path):

@@ -115,8 +115,16 @@ class TrainParams:
 
     epochs: int
     batch_size: int
+    min_batches: int
     lr: float
     patience: int
+
+    def batch_for(self, n_samples: int) -> int:
+        """The minibatch size for ``n_samples`` training rows: ``batch_size``, made smaller for
+        a short log so that an epoch still takes ``min_batches`` Adam steps (with one batch an
+        epoch, a 5.7 s log of one joint stopped after 47 steps, worse than the ideal PD on its
+        own training data)."""
+        return max(1, min(self.batch_size, -(-n_samples // self.min_batches)))
 
 
 @dataclass
@@ -159,14 +167,15 @@ def fit(
     gen = torch.Generator().manual_seed(seed)
     best, best_epoch, best_state = np.inf, -1, None
     train_curve, val_curve = [], []
+    batch = params.batch_for(len(xt))
     with Progress(disable=not progress, transient=True) as bar:
         task = bar.add_task("fit-actuator", total=params.epochs)
         for epoch in range(params.epochs):
             net.train()
             order = torch.randperm(len(xt), generator=gen)
             total = 0.0
-            for i in range(0, len(xt), params.batch_size):
-                idx = order[i : i + params.batch_size]
+            for i in range(0, len(xt), batch):
+                idx = order[i : i + batch]
                 loss = torch.mean(((net(xt[idx]) - yt[idx]) / net.out_std) ** 2)
                 opt.zero_grad()
                 loss.backward()

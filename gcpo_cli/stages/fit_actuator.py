@@ -118,6 +118,7 @@ def validate(cfg: DictConfig) -> None:
     t = from_group(TrainParams, f.train, "fit_actuator.train")
     require(t.epochs >= 1, "fit_actuator.train.epochs", t.epochs, "an integer >= 1")
     require(t.batch_size >= 1, "fit_actuator.train.batch_size", t.batch_size, "an integer >= 1")
+    require(t.min_batches >= 1, "fit_actuator.train.min_batches", t.min_batches, "an integer >= 1")
     require(t.lr > 0, "fit_actuator.train.lr", t.lr, "> 0")
     require(t.patience >= 1, "fit_actuator.train.patience", t.patience, "an integer >= 1")
     require(
