@@ -18,7 +18,7 @@ import numpy as np
 from env_throughput import env_rate, parser_with_run_args, raw_rate, setting
 
 
-def _raw_mujoco_worker(n: int, steps: int, queue: mp.Queue) -> None:
+def raw_mujoco_worker(n: int, steps: int, queue: mp.Queue) -> None:
     import mujoco
 
     from gcpo_cli.env.batched import BatchedANYmalEnv
@@ -49,7 +49,7 @@ def main() -> None:
     for _ in range(args.rounds):
         runs["raw_pb"].append(raw_rate(args.num_envs, args.workers, args.steps))
         runs["env_pb"].append(env_rate(args.num_envs, args.workers, args.steps))
-        runs["raw_mj"].append(raw_rate(args.num_envs, args.workers, args.steps, _raw_mujoco_worker))
+        runs["raw_mj"].append(raw_rate(args.num_envs, args.workers, args.steps, raw_mujoco_worker))
         runs["env_mj"].append(env_rate(args.num_envs, args.workers, args.steps, ("sim=mujoco",)))
 
     def ratio(a: str, b: str) -> float:

@@ -1,27 +1,33 @@
-"""End-to-end `gcpo train algo=gcpo` throughput beside raw PyBullet stepping, in the same run.
+"""End-to-end `gcpo train algo=gcpo` throughput beside its environment and raw stepping, one run.
 
 train: the real stage (subprocess, its own run directory in a temporary folder) with the
-actuator network and the paper's randomisation, N environments over W workers, l_episode 200;
-a short Alg. 1 schedule (3 guided updates, 5 aCPPO and 1 hCPPO iterations). The rate is the
-environment steps of the run over its wall time, guided and policy updates included. The
-network and the reference data are the smoke ones (`debug=smoke` of fit-actuator and
-gen-reference): the step cost depends on the architecture, not the fit.
-raw: `env_throughput.raw_rate`, static standing torques and stepSimulation only.
-Rounds alternate; medians are reported. Prints one JSON line.
+training configuration `gcpo train` uses by default (the actuator network, the paper's
+randomisation, l_episode 200; 64 environments over 2 workers, as --num-envs and --workers), on a
+short Alg. 1 schedule (3 guided updates, 5 aCPPO and 1 hCPPO iterations). Its rate is the run's
+environment steps over its wall time, guided and policy updates included.
+env: the environment with the paper's randomisation and constraints on the same network and
+engine, driven by the standing controller, nothing else (`env_throughput.env_rate`).
+raw: the engine alone, static standing torques (`env_throughput.raw_rate`, or MuJoCo's with
+`--sim mujoco`).
+The network and the reference data are the smoke ones (`debug=smoke` of fit-actuator and
+gen-reference): the step cost depends on the architecture, not the fit. Rounds alternate raw,
+env and train; medians of the rates and of the per-round ratios train/env (the trainer's own
+cost), env/raw (the environment's) and train/raw are reported. Prints one JSON line.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
-import os
 import statistics
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-from env_throughput import raw_rate, setting
+from env_throughput import env_rate, parser_with_run_args, raw_rate, setting
+from mujoco_throughput import raw_mujoco_worker
+
+NET = "data/actuator/anydrive.pt"  # fit-actuator debug=smoke's network, in the run folder
 
 
 def gcpo(cwd: Path, *args: str) -> None:
@@ -30,15 +36,15 @@ def gcpo(cwd: Path, *args: str) -> None:
     )
 
 
-def train_rate(cwd: Path, num_envs: int, workers: int, k: int) -> dict:
-    batch = num_envs * 200
+def train_rate(cwd: Path, sim: str, num_envs: int, workers: int, k: int) -> dict:
+    batch = num_envs * 200  # x train.n_steps, the default l_episode
     gcpo(
         cwd,
         "train",
         "algo=gcpo",
+        f"sim={sim}",
         f"train.num_envs={num_envs}",
         f"train.workers={workers}",
-        "train.n_steps=200",
         "algo.schedule.outer_iterations=3",
         "algo.schedule.lambda_d=-2.0",  # alpha: 1, 1, e^-2 -> ceil(0.865 * 5) = 5 aCPPO iterations
         f"algo.schedule.c_max={5 * batch}",
@@ -52,27 +58,36 @@ def train_rate(cwd: Path, num_envs: int, workers: int, k: int) -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--num-envs", type=int, default=64)
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    parser.add_argument("--steps", type=int, default=600, help="raw stepping steps per round")
-    parser.add_argument("--rounds", type=int, default=3)
+    parser = parser_with_run_args(__doc__)
+    parser.add_argument("--sim", choices=("pybullet", "mujoco"), default="pybullet")
     args = parser.parse_args()
+    raw_worker = {"mujoco": raw_mujoco_worker}.get(args.sim)
+    runs: dict[str, list[float]] = {"raw": [], "env": [], "train": []}
     with tempfile.TemporaryDirectory() as tmp:
         cwd = Path(tmp)
         gcpo(cwd, "fit-actuator", "debug=smoke")
         gcpo(cwd, "gen-reference", "debug=smoke")
-        raw, train = [], []
+        extra = (f"sim={args.sim}", "actuator=net", f"actuator.path={cwd / NET}")
         for k in range(args.rounds):
-            raw.append(raw_rate(args.num_envs, args.workers, args.steps))
-            train.append(train_rate(cwd, args.num_envs, args.workers, k))
-    rates = [t["rate"] for t in train]
+            kw = {"worker": raw_worker} if raw_worker else {}
+            runs["raw"].append(raw_rate(args.num_envs, args.workers, args.steps, **kw))
+            runs["env"].append(env_rate(args.num_envs, args.workers, args.steps, extra))
+            trained = train_rate(cwd, args.sim, args.num_envs, args.workers, k)
+            runs["train"].append(trained["rate"])
+
+    def ratio(a: str, b: str) -> float:
+        return round(statistics.median(x / y for x, y in zip(runs[a], runs[b], strict=True)), 3)
+
     result = {
         "benchmark": "train_throughput",
-        "train_steps_per_s": round(statistics.median(rates), 1),
-        "raw_sim_steps_per_s": round(statistics.median(raw), 1),
-        "ratio": round(statistics.median(t / r for t, r in zip(rates, raw, strict=True)), 3),
-        "env_steps_per_round": train[0]["steps"],
+        "sim": args.sim,
+        "train_steps_per_s": round(statistics.median(runs["train"]), 1),
+        "env_steps_per_s": round(statistics.median(runs["env"]), 1),
+        "raw_sim_steps_per_s": round(statistics.median(runs["raw"]), 1),
+        "train_over_env": ratio("train", "env"),
+        "env_over_raw": ratio("env", "raw"),
+        "train_over_raw": ratio("train", "raw"),
+        "env_steps_per_round": trained["steps"],
         **setting(args),
     }
     print(json.dumps(result))
