@@ -93,6 +93,11 @@ def env_rate(num_envs: int, workers: int, steps: int, extra: tuple[str, ...] = (
     return rate
 
 
+def median_ratio(runs: dict[str, list[float]], a: str, b: str) -> float:
+    """The median over rounds of ``runs[a] / runs[b]``, each round's rates taken together."""
+    return round(statistics.median(x / y for x, y in zip(runs[a], runs[b], strict=True)), 3)
+
+
 def setting(args: argparse.Namespace) -> dict:
     """What every benchmark line reports about how and where it ran."""
     return {
@@ -115,15 +120,15 @@ def parser_with_run_args(doc: str | None) -> argparse.ArgumentParser:
 
 def main() -> None:
     args = parser_with_run_args(__doc__).parse_args()
-    raw, env = [], []
+    runs: dict[str, list[float]] = {"raw": [], "env": []}
     for _ in range(args.rounds):
-        raw.append(raw_rate(args.num_envs, args.workers, args.steps))
-        env.append(env_rate(args.num_envs, args.workers, args.steps))
+        runs["raw"].append(raw_rate(args.num_envs, args.workers, args.steps))
+        runs["env"].append(env_rate(args.num_envs, args.workers, args.steps))
     result = {
         "benchmark": "env_throughput",
-        "env_steps_per_s": round(statistics.median(env), 1),
-        "raw_sim_steps_per_s": round(statistics.median(raw), 1),
-        "ratio": round(statistics.median(e / r for e, r in zip(env, raw, strict=True)), 3),
+        "env_steps_per_s": round(statistics.median(runs["env"]), 1),
+        "raw_sim_steps_per_s": round(statistics.median(runs["raw"]), 1),
+        "ratio": median_ratio(runs, "env", "raw"),
         **setting(args),
     }
     print(json.dumps(result))

@@ -15,7 +15,7 @@ import statistics
 import time
 
 import numpy as np
-from env_throughput import env_rate, parser_with_run_args, raw_rate, setting
+from env_throughput import env_rate, median_ratio, parser_with_run_args, raw_rate, setting
 
 
 def raw_mujoco_worker(n: int, steps: int, queue: mp.Queue) -> None:
@@ -52,19 +52,16 @@ def main() -> None:
         runs["raw_mj"].append(raw_rate(args.num_envs, args.workers, args.steps, raw_mujoco_worker))
         runs["env_mj"].append(env_rate(args.num_envs, args.workers, args.steps, ("sim=mujoco",)))
 
-    def ratio(a: str, b: str) -> float:
-        return round(statistics.median(x / y for x, y in zip(runs[a], runs[b], strict=True)), 3)
-
     result = {
         "benchmark": "mujoco_throughput",
         "pybullet_raw_steps_per_s": round(statistics.median(runs["raw_pb"]), 1),
         "pybullet_env_steps_per_s": round(statistics.median(runs["env_pb"]), 1),
         "mujoco_raw_steps_per_s": round(statistics.median(runs["raw_mj"]), 1),
         "mujoco_env_steps_per_s": round(statistics.median(runs["env_mj"]), 1),
-        "pybullet_env_over_raw": ratio("env_pb", "raw_pb"),
-        "mujoco_env_over_raw": ratio("env_mj", "raw_mj"),
-        "mujoco_over_pybullet_raw": ratio("raw_mj", "raw_pb"),
-        "mujoco_over_pybullet_env": ratio("env_mj", "env_pb"),
+        "pybullet_env_over_raw": median_ratio(runs, "env_pb", "raw_pb"),
+        "mujoco_env_over_raw": median_ratio(runs, "env_mj", "raw_mj"),
+        "mujoco_over_pybullet_raw": median_ratio(runs, "raw_mj", "raw_pb"),
+        "mujoco_over_pybullet_env": median_ratio(runs, "env_mj", "env_pb"),
         **setting(args),
     }
     print(json.dumps(result))

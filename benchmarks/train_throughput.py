@@ -24,7 +24,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from env_throughput import env_rate, parser_with_run_args, raw_rate, setting
+from env_throughput import env_rate, median_ratio, parser_with_run_args, raw_rate, setting
 from mujoco_throughput import raw_mujoco_worker
 
 NET = "data/actuator/anydrive.pt"  # fit-actuator debug=smoke's network, in the run folder
@@ -75,18 +75,15 @@ def main() -> None:
             trained = train_rate(cwd, args.sim, args.num_envs, args.workers, k)
             runs["train"].append(trained["rate"])
 
-    def ratio(a: str, b: str) -> float:
-        return round(statistics.median(x / y for x, y in zip(runs[a], runs[b], strict=True)), 3)
-
     result = {
         "benchmark": "train_throughput",
         "sim": args.sim,
         "train_steps_per_s": round(statistics.median(runs["train"]), 1),
         "env_steps_per_s": round(statistics.median(runs["env"]), 1),
         "raw_sim_steps_per_s": round(statistics.median(runs["raw"]), 1),
-        "train_over_env": ratio("train", "env"),
-        "env_over_raw": ratio("env", "raw"),
-        "train_over_raw": ratio("train", "raw"),
+        "train_over_env": median_ratio(runs, "train", "env"),
+        "env_over_raw": median_ratio(runs, "env", "raw"),
+        "train_over_raw": median_ratio(runs, "train", "raw"),
         "env_steps_per_round": trained["steps"],
         **setting(args),
     }
