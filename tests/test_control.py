@@ -54,6 +54,63 @@ def _trot_with(cfg, **params):
     return TrotController(cfg.robot, 2, cfg.control_dt, 48.0, trot_params(**params))
 
 
+def _path_derivatives(trot, s, liftoff, ground, touchdown):
+    """The swing path at phases ``s`` and its first and second derivatives in ``s``."""
+    stance = np.zeros((1, 4), dtype=bool)
+    h = 1e-4
+
+    def at(x):
+        return trot._swing_path(np.full((1, 4), x), liftoff, ground, touchdown, stance, clip=False)
+
+    path, before, after = at(s), at(s - h), at(s + h)
+    return path, (after - before) / (2 * h), (after - 2 * path + before) / h**2
+
+
+def test_smooth_swing_path_has_smooth_ends_and_reaches_the_clearance(default_cfg, rng):
+    """``swing_profile: smooth``: at lift-off and touchdown the path starts and ends at the
+    stance feet's speed with zero acceleration in x, y and z (the cosine lift and the cubic
+    Hermite jump in acceleration there), and lifts the foot to ``clearance`` at mid-swing."""
+    liftoff, touchdown = rng.uniform(-0.4, 0.4, (2, 1, 4, 2))
+    ground = rng.uniform(-0.2, 0.2, (1, 4, 2))  # per unit swing phase
+    smooth, cosine = (_trot_with(default_cfg, swing_profile=p) for p in ("smooth", "cosine"))
+    floor = -smooth._foot_centre_height
+    for s, end in ((0.0, liftoff), (1.0, touchdown)):
+        path, speed, accel = _path_derivatives(smooth, s, liftoff, ground, touchdown)
+        np.testing.assert_allclose(path[..., :2], end, atol=1e-12)
+        np.testing.assert_allclose(path[..., 2], floor, atol=1e-12)
+        np.testing.assert_allclose(speed[..., :2], ground, atol=1e-6)
+        np.testing.assert_allclose(speed[..., 2], 0.0, atol=1e-6)
+        np.testing.assert_allclose(accel, 0.0, atol=1e-3)
+        old = _path_derivatives(cosine, s, liftoff, ground, touchdown)[2]
+        assert np.abs(old[..., 2]).min() > 0.9 * 2 * np.pi**2 * cosine.p.clearance
+        assert np.abs(old[..., :2]).max() > 0.1
+    path = _path_derivatives(smooth, 0.5, liftoff, ground, touchdown)[0]
+    np.testing.assert_allclose(path[..., 2], floor + smooth.p.clearance, atol=1e-12)
+    phases = np.linspace(0.0, 1.0, 201)
+    heights = [_path_derivatives(smooth, x, liftoff, ground, touchdown)[0][0, 0, 2] for x in phases]
+    assert max(heights) <= floor + smooth.p.clearance + 1e-12 and min(heights) >= floor - 1e-12
+
+
+def test_every_swing_profile_leaves_and_meets_the_ground_at_the_stance_speed(default_cfg, rng):
+    """Each ``swing_profile``: lift-off and touchdown at the stance feet's speed, on the ground
+    with zero vertical speed, at ``clearance`` at mid-swing."""
+    from gcpo_cli.control.trot_params import SWING_PROFILES
+
+    liftoff, touchdown = rng.uniform(-0.4, 0.4, (2, 1, 4, 2))
+    ground = rng.uniform(-0.2, 0.2, (1, 4, 2))
+    for profile in SWING_PROFILES:
+        trot = _trot_with(default_cfg, swing_profile=profile)
+        floor = -trot._foot_centre_height
+        for s, end in ((0.0, liftoff), (1.0, touchdown)):
+            path, speed, _ = _path_derivatives(trot, s, liftoff, ground, touchdown)
+            np.testing.assert_allclose(path[..., :2], end, atol=1e-12, err_msg=profile)
+            np.testing.assert_allclose(path[..., 2], floor, atol=1e-12, err_msg=profile)
+            np.testing.assert_allclose(speed[..., :2], ground, atol=1e-6, err_msg=profile)
+            np.testing.assert_allclose(speed[..., 2], 0.0, atol=1e-6, err_msg=profile)
+        path = _path_derivatives(trot, 0.5, liftoff, ground, touchdown)[0]
+        np.testing.assert_allclose(path[..., 2], floor + trot.p.clearance, atol=1e-12)
+
+
 def test_stance_forces_sum_to_the_lateral_force_and_the_yaw_moment(default_cfg):
     trot = _trot_with(default_cfg, lateral_force_gain=300.0, yaw_force_gain=200.0)
     trot.feet[..., :2] += np.array([[0.03, -0.02], [0.0, 0.01], [-0.05, 0.0], [0.02, 0.04]])

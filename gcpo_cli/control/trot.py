@@ -9,7 +9,9 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
   velocity error, in a gravity-aligned, heading-fixed frame;
 - swing feet travel to a Raibert touchdown point, f0 + v T_stance / 2 + k (v - v_cmd), on a
   cubic path that leaves and meets the ground at the stance feet's speed, lifting to
-  ``clearance`` with zero vertical speed at lift-off and touchdown;
+  ``clearance`` with zero vertical speed at lift-off and touchdown (``swing_profile`` picks
+  other shapes, e.g. with zero end accelerations: measured, none cut the kappa joint-acceleration
+  violations, BENCHMARKS.md "a swing path with smooth ends");
 - feet are placed for a level body and rotated against the measured roll and pitch (attitude
   feedback), mapped to joints by analytic IK, and stance legs get a share of the joint offset
   J^T F / k_p that would let the PD actuator carry the robot's weight without sagging;
@@ -41,7 +43,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from gcpo_cli.control.ik import leg_ik
-from gcpo_cli.control.trot_params import TrotParams
+from gcpo_cli.control.trot_params import SWING_PROFILES, TrotParams
 from gcpo_cli.env.layout import obs_slices
 from gcpo_cli.robot import RobotDescription
 from gcpo_cli.robot.description import TUNED_GRAVITY
@@ -70,6 +72,53 @@ def _yaw_step(xy: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Rotate (N, 4, 2) points about z by (N,) angles."""
     c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
     return np.stack([c * xy[..., 0] - s * xy[..., 1], s * xy[..., 0] + c * xy[..., 1]], axis=-1)
+
+
+def cosine_lift(s: np.ndarray, clearance: float) -> np.ndarray:
+    """Foot lift at swing phases ``s``: h (1 - cos 2 pi s) / 2, zero speed at both ends but a
+    vertical acceleration that jumps from 0 to 2 pi^2 h / T^2 at lift-off and touchdown."""
+    return clearance * (1.0 - np.cos(2 * np.pi * s)) / 2
+
+
+def smooth_lift(s: np.ndarray, clearance: float) -> np.ndarray:
+    """Foot lift 64 h s^3 (1 - s)^3: h at mid-swing, zero speed and acceleration at both ends,
+    so the lift starts and ends without the jump in acceleration the drives must follow."""
+    return 64.0 * clearance * s**3 * (1.0 - s) ** 3
+
+
+def cubic_xy(s: np.ndarray, start: np.ndarray, speed: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """Cubic Hermite from ``start`` to ``end`` with the end tangents ``speed`` (per unit ``s``,
+    the ground's): continuous speed at lift-off and touchdown, a jump in acceleration."""
+    return (
+        (2 * s**3 - 3 * s**2 + 1) * start
+        + (s**3 - 2 * s**2 + s) * speed
+        + (3 * s**2 - 2 * s**3) * end
+        + (s**3 - s**2) * speed
+    )
+
+
+def quintic_xy(s: np.ndarray, start: np.ndarray, speed: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """Quintic Hermite from ``start`` to ``end``, end tangents ``speed`` and zero end
+    accelerations: the swing leaves and meets a stance foot's constant speed without a jump in
+    acceleration."""
+    s3, s4, s5 = s**3, s**4, s**5
+    return (
+        (1 - 10 * s3 + 15 * s4 - 6 * s5) * start
+        + (s - 6 * s3 + 8 * s4 - 3 * s5) * speed
+        + (10 * s3 - 15 * s4 + 6 * s5) * end
+        + (-4 * s3 + 7 * s4 - 3 * s5) * speed
+    )
+
+
+def cosine_xy(s: np.ndarray, start: np.ndarray, speed: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """The ground's motion ``start + speed s`` plus the rest of the way on a half cosine: the
+    end speeds of the Hermites with a peak acceleration of pi^2 / 2 (4.9) times the distance
+    beyond the ground's instead of the cubic's 6, at the cost of the same end jumps."""
+    return start + speed * s + (end - start - speed) * (1.0 - np.cos(np.pi * s)) / 2
+
+
+_LIFTS = {"cosine": cosine_lift, "smooth": smooth_lift}
+_XY_PATHS = {"cubic": cubic_xy, "quintic": quintic_xy, "cosine": cosine_xy}
 
 
 class TrotController:
@@ -253,15 +302,12 @@ class TrotController:
         feet get the stance height; ``clip=False`` continues the path beyond them, for its
         derivatives at the ends): a cubic Hermite in x-y from lift-off to touchdown, leaving
         and meeting the ground at the stance feet's speed ``ground`` (per swing) so that a
-        landing foot is not stopped dead by the ground, and a cosine lift to ``clearance``."""
-        s = (np.clip(s, 0.0, 1.0) if clip else s)[..., None]
-        xy = (
-            (2 * s**3 - 3 * s**2 + 1) * liftoff
-            + (s**3 - 2 * s**2 + s) * ground
-            + (3 * s**2 - 2 * s**3) * touchdown
-            + (s**3 - s**2) * ground
-        )
-        lift = np.where(stance, 0.0, self.p.clearance * (1.0 - np.cos(2 * np.pi * s[..., 0])) / 2)
+        landing foot is not stopped dead by the ground, and a cosine lift to ``clearance``
+        (``swing_profile``: cosine), or both with zero acceleration at the ends (smooth)."""
+        s = np.clip(s, 0.0, 1.0) if clip else s
+        lift_shape, xy_shape = SWING_PROFILES[self.p.swing_profile]
+        xy = _XY_PATHS[xy_shape](s[..., None], liftoff, ground, touchdown)
+        lift = np.where(stance, 0.0, _LIFTS[lift_shape](s, self.p.clearance))
         return np.concatenate([xy, (lift - self._foot_centre_height)[..., None]], axis=-1)
 
     def _stepping(self, cmd: np.ndarray) -> np.ndarray:

@@ -25,6 +25,7 @@ class TrotParams:
     period: float
     duty: float
     clearance: float
+    swing_profile: str
     height: float
     raibert_gain: float
     stance_gain: float
@@ -59,6 +60,13 @@ class TrotParams:
         return from_group(cls, group, "controller")
 
     def __post_init__(self) -> None:
+        profiles = list(SWING_PROFILES)
+        require(
+            self.swing_profile in profiles,
+            "controller.swing_profile",
+            self.swing_profile,
+            f"one of {profiles}",
+        )
         unknown = sorted(set(self.fast) - set(SCHEDULED))
         require(not unknown, "controller.fast", unknown, f"gains among {list(SCHEDULED)}")
         speeds = [self.slow_speed, self.fast_speed]
@@ -78,6 +86,15 @@ class TrotParams:
             out[key] = (slow + w * (float(self.fast.get(key, slow)) - slow))[:, None]
         return out
 
+
+# The swing path's shapes (``swing_profile``): lift, x-y (gcpo_cli/control/trot.py).
+SWING_PROFILES = {
+    "cosine": ("cosine", "cubic"),
+    "smooth_lift": ("smooth", "cubic"),
+    "smooth_xy": ("cosine", "quintic"),
+    "smooth": ("smooth", "quintic"),
+    "cosine_xy": ("cosine", "cosine"),
+}
 
 SCHEDULED = (
     "stance_gain",
