@@ -9,8 +9,9 @@ swing_profile: cosine      # the swing path's shape: cosine (a cosine lift and a
                            # x-y; both jump in acceleration at lift-off and touchdown, the
                            # cosine by 2 pi^2 clearance / T_swing^2), smooth_lift (the lift
                            # 64 clearance s^3 (1-s)^3: zero speed and acceleration at both ends),
-                           # smooth_xy (a quintic Hermite in x-y, zero end accelerations) or
-                           # smooth (both); BENCHMARKS.md "a swing path with smooth ends"
+                           # smooth_xy (a quintic Hermite in x-y, zero end accelerations),
+                           # smooth (both) or cosine_xy (the ground's motion plus a half cosine
+                           # in x-y); BENCHMARKS.md "a swing path with smooth ends"
 height: 0.45               # m, desired base height
 raibert_gain: 0.1          # s, touchdown shift per m/s of velocity error
 stance_gain: 0.75          # extra stance-foot speed per m/s of velocity error
