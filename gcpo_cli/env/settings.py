@@ -81,6 +81,10 @@ class Randomization:
         def on(name: str) -> bool:
             return bool(cfg.get(name, {}).get("enabled", False))
 
+        def ranged(name: str, low: float = 1e-3, high: float = np.inf):
+            """The term's checked (low, high) range where it is enabled, else None."""
+            return _range(cfg[name], f"randomization.{name}.range", low, high) if on(name) else None
+
         obs_std = None
         if on("observation_noise"):
             std = cfg["observation_noise"]["std"]
@@ -108,22 +112,12 @@ class Randomization:
             noise_scale=float(s_c),
             obs_std=obs_std,
             action_std=None if action_std is None else float(action_std),
-            gravity=_range(cfg["gravity"], "randomization.gravity.range", 1e-3)
-            if on("gravity")
-            else None,
-            torque_scale=_range(cfg["torque_scale"], "randomization.torque_scale.range", 1e-3)
-            if on("torque_scale")
-            else None,
-            link_mass=_range(cfg["link_mass"], "randomization.link_mass.range", 1e-3)
-            if on("link_mass")
-            else None,
-            link_size=_range(cfg["link_size"], "randomization.link_size.range", 1e-3)
-            if on("link_size")
-            else None,
+            gravity=ranged("gravity"),
+            torque_scale=ranged("torque_scale"),
+            link_mass=ranged("link_mass"),
+            link_size=ranged("link_size"),
             actuator_damping=on("actuator_damping"),
-            control_dt=_range(cfg["control_dt"], "randomization.control_dt.range", 1e-5, 0.1)
-            if on("control_dt")
-            else None,
+            control_dt=ranged("control_dt", 1e-5, 0.1),
         )
 
 
