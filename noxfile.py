@@ -99,8 +99,9 @@ def demo(session: nox.Session) -> None:
 
 @nox.session(python=PYTHON)
 def bench(session: nox.Session) -> None:
-    """Each script in benchmarks/ prints one JSON line; BENCHMARKS.md records them."""
-    session.install("-e", ".")
+    """Each script in benchmarks/ prints one JSON line; BENCHMARKS.md records them (the video
+    extra for render_throughput.py, which encodes an MP4 as gcpo render does)."""
+    session.install("-e", ".[video]")
     for script in sorted(Path("benchmarks").glob("*.py")):
         session.run("python", str(script), *session.posargs)
 

@@ -22,6 +22,9 @@ train:
   init_from: null                   # a checkpoint (.pt) whose policy starts the run (fine-tuning)
   checkpoint_every: 10              # policy iterations between checkpoints/last.pt
   export: false                     # also write TorchScript + ONNX of the final policy
+  logger: csv                       # csv: metrics.csv; tensorboard: also TensorBoard event
+                                    # files in <run>/tensorboard (pip install 'gcpo[tensorboard]';
+                                    # tensorboard --logdir outputs/train)
   eval:                             # deterministic evaluation into metrics.csv (rl/evaluation.py)
     every: 10                       # policy iterations; 0: off
     commands: [[0.25, 0.0, 0.0], [0.5, 0.0, 0.0], [0.8, 0.0, 0.0]]

@@ -101,6 +101,14 @@ def evaluate(
     run_stage("evaluate", "gcpo evaluate", stage.run, stage.validate, [*ctx.args, *overrides])
 
 
+@app.command("render", context_settings=_HYDRA_ARGS)
+def render(ctx: typer.Context) -> None:
+    """Video (MP4 + GIF) of checkpoint=<run dir>'s policy and/or controllers, side by side."""
+    from gcpo_cli.stages import render as stage
+
+    run_stage("render", "gcpo render", stage.run, stage.validate, list(ctx.args))
+
+
 @app.command("compare-sims", context_settings=_HYDRA_ARGS)
 def compare_sims(ctx: typer.Context) -> None:
     """Train PPO on the forward-sprint task per simulator x actuator model; time and gait tables."""

@@ -45,16 +45,17 @@ def compose(stage: str = "env_info", overrides: Sequence[str] = ()) -> DictConfi
         return hydra_compose(config_name=stage, overrides=list(overrides))
 
 
-def group_option(group: str, option: str) -> DictConfig:
+def group_option(group: str, option: str, stage: str = "base") -> DictConfig:
     """One option of a config group as a stage would get it (``sim=mujoco`` -> its ``sim``
-    section, defaults list applied), also from inside a running stage (compare-sims)."""
+    section, defaults list applied), also from inside a running stage (compare-sims, render);
+    ``stage`` is a primary config whose defaults list holds the group."""
     from hydra import compose as hydra_compose
     from hydra.core.global_hydra import GlobalHydra
 
     overrides = [f"{group}={option}"]
     if GlobalHydra.instance().is_initialized():  # inside a Hydra job: its search path is ours
-        return hydra_compose(config_name="base", overrides=overrides)[group]
-    return compose("base", overrides)[group]
+        return hydra_compose(config_name=stage, overrides=overrides)[group]
+    return compose(stage, overrides)[group]
 
 
 def from_group(cls: type[T], group: Mapping, key: str) -> T:

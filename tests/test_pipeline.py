@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import json
+import math
 import signal
 import subprocess
 import sys
 
+import numpy as np
 import pandas as pd
 import pytest
 from test_cli import gcpo, run_dirs
 
 from gcpo_cli.rl.checkpoint import load_checkpoint
+from gcpo_cli.rl.tensorboard import tag
 from tests.conftest import default_sigint
 
 
@@ -60,9 +63,42 @@ def metrics(run) -> pd.DataFrame:
     return frame.drop(columns=[c for c in timings if c in frame])
 
 
+def assert_tensorboard_matches_metrics(run) -> set[str]:
+    """Every number of metrics.csv, read back from the run's TensorBoard event files at its
+    plan step (float32 there), and nothing more; returns the tags."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    board = EventAccumulator(str(run / "tensorboard"), size_guidance={"scalars": 0})
+    board.Reload()
+    frame = pd.read_csv(run / "metrics.csv")
+    numeric = [c for c in frame.columns if pd.api.types.is_numeric_dtype(frame[c])]
+    assert set(board.Tags()["scalars"]) == {tag(c) for c in numeric if frame[c].notna().any()}
+    for column in numeric:
+        written = (
+            {e.step: e.value for e in board.Scalars(tag(column))}
+            if frame[column].notna().any()
+            else {}
+        )
+        expected = {
+            int(i): float(v)
+            for i, v in zip(frame["plan_index"], frame[column], strict=True)
+            if not math.isnan(v)
+        }
+        assert written.keys() == expected.keys(), column
+        for step, value in expected.items():
+            assert written[step] == pytest.approx(value, rel=1e-6, abs=1e-6), (column, step)
+    return set(board.Tags()["scalars"])
+
+
 def test_train_smoke_runs_all_phases_and_exports(workdir):
     res = gcpo(
-        "train", "debug=smoke", "train.export=true", "train.eval.keep=2", "seed=5", cwd=workdir
+        "train",
+        "debug=smoke",
+        "train.export=true",
+        "train.eval.keep=2",
+        "train.logger=tensorboard",
+        "seed=5",
+        cwd=workdir,
     )
     assert res.returncode == 0, res.stderr
     run = [
@@ -102,6 +138,8 @@ def test_train_smoke_runs_all_phases_and_exports(workdir):
     res = gcpo("plot", "curves", str(run), "--format", "pdf", cwd=workdir)
     assert res.returncode == 0, res.stderr
     assert (run / "plots" / "curves_discounted_return.pdf").read_bytes()[:5] == b"%PDF-"
+    tags = assert_tensorboard_matches_metrics(run)
+    assert {"eval/eval_falls", "losses/approx_kl", "timing/eval_s", "guided/guided_mse_val"} <= tags
 
 
 def test_evaluate_runs_on_the_trained_policy_and_its_run_directory(workdir):
@@ -132,6 +170,35 @@ def test_evaluate_runs_on_the_trained_policy_and_its_run_directory(workdir):
     assert agent["label"] == "gcpo (pybullet, seed 5)"
 
 
+def test_render_writes_a_playable_video_of_the_trained_policy_beside_the_trot(workdir):
+    """MP4 and GIF of the smoke run's policy and the trot, read back: frame count and size as
+    configured, and every frame differs from the one before below the overlay (they move)."""
+    import imageio.v3 as iio
+    from PIL import Image
+
+    (run,) = [
+        r
+        for r in run_dirs(workdir, "train")
+        if "seed: 5" in (r / "resolved_config.yaml").read_text()
+    ]
+    args = ("debug=smoke", "render.agents=[policy,trot]", "render.commands=[[0.5,0,0,10]]")
+    res = gcpo("render", f"checkpoint={run}", *args, cwd=workdir)
+    assert res.returncode == 0, res.stderr
+    (out,) = run_dirs(workdir, "render")
+    summary = json.loads((out / "summary.json").read_text())
+    frames = iio.imread(out / "video.mp4")
+    steps = round(10 * 0.1 / 0.0025)  # the smoke duration_scale, 400 Hz
+    assert summary["frames"] == steps // 16 == len(frames) == 25  # 25 fps: every 16th step
+    assert frames.shape[1:] == (120, 2 * 160, 3)  # one row (pybullet), two 160 x 120 panels
+    below_text = frames[:, 60:].astype(float)
+    change = np.abs(np.diff(below_text, axis=0)).mean(axis=(1, 2, 3))
+    assert (change > 0.5).all(), change
+    assert [p["agent"] for p in summary["panels"]] == ["policy", "trot"]
+    gif = Image.open(out / "video.gif")
+    assert gif.size == (160, 60) and gif.n_frames == math.ceil(25 / 2)
+    assert summary["rendered_frames_per_s"] > 0
+
+
 def test_ctrl_c_saves_and_resume_finishes_the_plan_the_same_way_every_time(workdir):
     """Ctrl-C keeps the finished steps; a resume carries them over, starts fresh episodes at
     the cut (simulator states are not checkpointed; tests/test_rl.py checks that everything
@@ -140,6 +207,7 @@ def test_ctrl_c_saves_and_resume_finishes_the_plan_the_same_way_every_time(workd
     # lands: with persistent environments a smoke iteration takes ~75 ms, and at 10 outer
     # iterations the run finished before a clean CI clone's signal did
     args = ("debug=smoke", "seed=7", "algo.schedule.outer_iterations=30", "train.eval.every=0")
+    args += ("train.logger=tensorboard",)  # a resume's event files start with the cut's rows
     res = gcpo("train", *args, cwd=workdir)
     assert res.returncode == 0, res.stderr
     (full,) = [
@@ -173,6 +241,7 @@ def test_ctrl_c_saves_and_resume_finishes_the_plan_the_same_way_every_time(workd
         assert res.returncode == 0, res.stderr
         (new,) = set(p.parent for p in (workdir / "outputs" / "train").glob("*/*/.hydra")) - seen
         resumed.append(metrics(new))
+        assert_tensorboard_matches_metrics(new)
     reference = metrics(full)
     pd.testing.assert_frame_equal(resumed[0], resumed[1])
     pd.testing.assert_frame_equal(resumed[0].iloc[:done], reference.iloc[:done])

@@ -51,3 +51,8 @@ compare:
   n_steps: 64
   iterations: 1
   gait: {seconds: 0.25, num_envs: 1}
+render:
+  duration_scale: 0.1
+  width: 160
+  height: 120
+  gif: {width: 160}

@@ -115,8 +115,18 @@ def to_mjcf(
         f'<option timestep="{timestep:.9g}" gravity="0 0 {-gravity:.9g}" '
         'cone="elliptic" impratio="10"/>'
         '<default><geom contype="1" conaffinity="0" condim="3" solref="0.005 1"/></default>'
+        # for gcpo render only (no effect on the dynamics): a lit sky and a checkered floor,
+        # so that a camera following the base shows the robot moving
+        '<visual><headlight ambient="0.45 0.45 0.45" diffuse="0.5 0.5 0.5"/></visual>'
+        '<asset><texture type="skybox" builtin="gradient" rgb1="1 1 1" rgb2="0.85 0.9 1" '
+        'width="16" height="256"/>'
+        '<texture name="grid" type="2d" builtin="checker" width="256" height="256" '
+        'rgb1="0.95 0.95 0.95" rgb2="0.6 0.7 0.95"/>'
+        '<material name="grid" texture="grid" texrepeat="1 1" texuniform="true"/></asset>'
         "<worldbody>"
-        '<geom name="floor" type="plane" size="0 0 1" contype="0" conaffinity="1" friction="0"/>'
+        '<light pos="0 0 5" dir="0 0 -1" directional="true" castshadow="false"/>'
+        '<geom name="floor" type="plane" size="0 0 1" contype="0" conaffinity="1" friction="0" '
+        'material="grid"/>'
         f'<body name="base" pos="0 0 {robot.nominal_base_height:.9g}"><freejoint name="root"/>'
         f"{_inertial(robot.mass(0), robot.com(0), robot.inertia(0))}{''.join(base)}"
         f"{''.join(legs)}</body></worldbody><actuator>{motors}</actuator></mujoco>"

@@ -69,6 +69,29 @@ def state_from_base(
     )
 
 
+@dataclass(frozen=True)
+class View:
+    """A free camera looking at ``target`` (world, m), in MuJoCo's convention so that both
+    engines show the same picture: it looks along azimuth ``azimuth_deg`` (0: +x, 90: +y) and
+    elevation ``elevation_deg`` (negative: down), from ``distance`` m; ``fov_deg`` is vertical."""
+
+    target: tuple[float, float, float]
+    distance: float
+    azimuth_deg: float
+    elevation_deg: float
+    fov_deg: float
+    width: int
+    height: int
+
+    def forward(self) -> np.ndarray:
+        """The unit direction the camera looks along."""
+        az, el = np.radians(self.azimuth_deg), np.radians(self.elevation_deg)
+        return np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+
+    def eye(self) -> np.ndarray:
+        return np.asarray(self.target, dtype=float) - self.distance * self.forward()
+
+
 class Simulator(Protocol):
     """A batch of independent worlds, each holding one robot on flat ground."""
 
@@ -105,6 +128,10 @@ class Simulator(Protocol):
 
     def read(self, env_ids: np.ndarray | None = None) -> SimState:
         """The state of every instance, or of the listed ones."""
+
+    def camera_image(self, env_id: int, view: View) -> np.ndarray:
+        """One instance's picture (height, width, 3) uint8, for ``gcpo render`` only: nothing
+        that steps or reads the simulation calls it."""
 
     def close(self) -> None:
         """Release the engine."""

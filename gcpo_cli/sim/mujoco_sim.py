@@ -14,7 +14,7 @@ import numpy as np
 from gcpo_cli.robot import FOOT_NAMES, RobotDescription, kinematics
 from gcpo_cli.robot.mjcf import to_mjcf
 from gcpo_cli.rotations import quat_to_matrix
-from gcpo_cli.sim.base import SimState, state_from_base
+from gcpo_cli.sim.base import SimState, View, state_from_base
 
 
 class MuJoCoSim:
@@ -43,6 +43,7 @@ class MuJoCoSim:
         self._push_force = np.zeros((num_envs, 3))
         self._push_left = np.zeros(num_envs)
         self._held: dict[int, np.ndarray] = {}  # env -> base qpos to hold
+        self._renderers: dict[int, mujoco.Renderer] = {}  # env -> its renderer (gcpo render)
         self.build(np.arange(num_envs), [robot] * num_envs)
 
     def build(self, env_ids: np.ndarray, robots: list[RobotDescription]) -> None:
@@ -55,6 +56,9 @@ class MuJoCoSim:
             model.opt.timestep = self._dt[i]
             self._models[i], self._data[i] = model, mujoco.MjData(model)
             self._held.pop(int(i), None)
+            old = self._renderers.pop(int(i), None)
+            if old is not None:
+                old.close()
             self._geometry.set([i], [robot])
         model = self._models[env_ids[0]] if len(env_ids) else self._models[0]
         self._base = model.body("base").id
@@ -153,5 +157,28 @@ class MuJoCoSim:
         robot_geom = geom[:, 0] + geom[:, 1] - self._floor
         return np.bincount(self._foot_of_geom[robot_geom], weights=normal, minlength=5)[:4]
 
+    def camera_image(self, env_id: int, view: View) -> np.ndarray:
+        """MuJoCo's renderer, which needs an offscreen OpenGL (``MUJOCO_GL=egl`` or ``osmesa``;
+        ``gcpo render`` checks for one first); one renderer per instance, made on first use."""
+        model = self._models[env_id]
+        renderer = self._renderers.get(env_id)
+        if renderer is None or (renderer.width, renderer.height) != (view.width, view.height):
+            if renderer is not None:
+                renderer.close()
+            model.vis.global_.offwidth = max(model.vis.global_.offwidth, view.width)
+            model.vis.global_.offheight = max(model.vis.global_.offheight, view.height)
+            model.vis.global_.fovy = view.fov_deg
+            renderer = self._renderers[env_id] = mujoco.Renderer(model, view.height, view.width)
+        camera = mujoco.MjvCamera()
+        camera.lookat[:] = view.target
+        camera.distance = view.distance
+        camera.azimuth = view.azimuth_deg
+        camera.elevation = view.elevation_deg
+        renderer.update_scene(self._data[env_id], camera=camera)
+        return renderer.render()
+
     def close(self) -> None:
+        for renderer in self._renderers.values():
+            renderer.close()
+        self._renderers = {}
         self._models, self._data = [], []

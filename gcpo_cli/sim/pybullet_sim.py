@@ -10,7 +10,7 @@ import pybullet
 
 from gcpo_cli.robot import RobotDescription, kinematics, to_urdf
 from gcpo_cli.rotations import quat_conjugate, quat_multiply, quat_to_matrix
-from gcpo_cli.sim.base import SimState, state_from_base
+from gcpo_cli.sim.base import SimState, View, state_from_base
 
 _JOINT_LINKS = [leg * 4 + k for leg in range(4) for k in range(3)]  # revolute joints
 _FOOT_LINKS = [leg * 4 + 3 for leg in range(4)]  # fixed foot links
@@ -192,6 +192,23 @@ class PyBulletSim:
             qd,
             foot_force,
         )
+
+    def camera_image(self, env_id: int, view: View) -> np.ndarray:
+        """The software renderer (TinyRenderer: no display, no GPU); the robot is drawn from its
+        collision shapes, which are all the generated URDF has."""
+        up = [0.0, 0.0, 1.0]
+        matrix = pybullet.computeViewMatrix(view.eye().tolist(), list(view.target), up)
+        aspect = view.width / view.height
+        projection = pybullet.computeProjectionMatrixFOV(view.fov_deg, aspect, 0.05, 50.0)
+        _, _, rgba, _, _ = pybullet.getCameraImage(
+            view.width,
+            view.height,
+            matrix,
+            projection,
+            renderer=pybullet.ER_TINY_RENDERER,
+            physicsClientId=self._clients[env_id],
+        )
+        return np.reshape(np.asarray(rgba, dtype=np.uint8), (view.height, view.width, 4))[..., :3]
 
     def close(self) -> None:
         for c in self._clients:

@@ -29,11 +29,16 @@ from gcpo_cli.env.violations import kappa_limit_text
 from gcpo_cli.errors import require
 from gcpo_cli.evaluate import extras, metrics, summaries
 from gcpo_cli.evaluate import scenario as sc
-from gcpo_cli.evaluate.agents import PolicyAgent, TrotAgent, checkpoint_path
+from gcpo_cli.evaluate.agents import (
+    PolicyAgent,
+    TrotAgent,
+    checkpoint_path,
+    policy_checkpoint,
+    trained_network,
+)
 from gcpo_cli.evaluate.runner import run_batch
 from gcpo_cli.hydra_app import resolved
 from gcpo_cli.hydra_configs import config_dir
-from gcpo_cli.rl.checkpoint import check_checkpoint
 from gcpo_cli.runs import atomic_write, run_dir, save_config, seed_everything, write_json
 
 AGENTS = ("policy", "trot")
@@ -91,50 +96,6 @@ def _scenarios(cfg: DictConfig, env: EnvConfig) -> dict[str, sc.Scenario]:
     return found
 
 
-def _checkpoint(cfg: DictConfig, env: EnvConfig) -> dict:
-    from gcpo_cli.rl.checkpoint import load_checkpoint
-
-    require(
-        cfg.checkpoint is not None,
-        "checkpoint",
-        None,
-        "a train run directory or .pt file (or controller=trot for the baseline)",
-    )
-    path = checkpoint_path(str(cfg.checkpoint))
-    payload = load_checkpoint(path)
-    check_checkpoint(payload, path, env)
-    return payload
-
-
-def trained_network(cfg: DictConfig, say: bool = False) -> DictConfig:
-    """``cfg`` with ``actuator.path`` set to the network the checkpoint was trained on, when no
-    network is at the configured path and the checkpoint's own is found (as given, or under the
-    project's root: the shipped pretrained/anydrive.pt). So ``gcpo evaluate
-    checkpoint=pretrained/gcpo_policy.pt`` runs right after install; a given network always wins."""
-    from gcpo_cli.hydra_configs import project_path
-    from gcpo_cli.rl.checkpoint import load_checkpoint
-
-    act = cfg.actuator
-    if act.type != "net" or Path(str(act.path)).is_file() or cfg.checkpoint is None:
-        return cfg
-    path = checkpoint_path(str(cfg.checkpoint))
-    if not path.is_file():
-        return cfg
-    trained = load_checkpoint(path).get("config", {}).get("actuator", {})
-    found = project_path(str(trained.get("path"))) if trained.get("type") == "net" else None
-    if found is None:
-        return cfg
-    cfg = cfg.copy()
-    cfg.actuator.path = str(found)
-    if say:
-        print(
-            f"gcpo: actuator.path: no network at '{act.path}'; using the one {path} was "
-            f"trained on, '{found}'",
-            file=sys.stderr,
-        )
-    return cfg
-
-
 def validate(cfg: DictConfig) -> None:
     cfg = trained_network(cfg)
     env = env_config(resolved(cfg))
@@ -157,7 +118,7 @@ def validate(cfg: DictConfig) -> None:
     if "trot" in agents:
         _trot_params(cfg)
     if "policy" in agents:
-        _checkpoint(cfg, env)
+        policy_checkpoint(cfg, env)
 
 
 def run(cfg: DictConfig) -> None:
@@ -170,7 +131,7 @@ def run(cfg: DictConfig) -> None:
     env_cfg = env_config(plain)
     scenarios = _scenarios(cfg, env_cfg)
     agents = _agents(cfg)
-    payload = _checkpoint(cfg, env_cfg) if "policy" in agents else None
+    payload = policy_checkpoint(cfg, env_cfg) if "policy" in agents else None
     trot_params = _trot_params(cfg) if "trot" in agents else None
     out = run_dir()
     save_config(cfg, out)

@@ -37,6 +37,7 @@ from gcpo_cli.rl.checkpoint import export, load_checkpoint, save_checkpoint
 from gcpo_cli.rl.evaluation import EvalParams, PeriodicEvaluation
 from gcpo_cli.rl.finite import NonFinite
 from gcpo_cli.rl.runner import Runner
+from gcpo_cli.rl.tensorboard import TensorBoardLog, require_tensorboard
 from gcpo_cli.runs import run_dir, save_config, seed_everything, write_json
 
 OWN = "own"  # resume=own: continue in this job's own run directory if it holds a checkpoint
@@ -86,6 +87,10 @@ def validate(cfg: DictConfig) -> None:
         t.checkpoint_every,
         "an integer >= 1",
     )
+    loggers = ("csv", "tensorboard")
+    require(t.logger in loggers, "train.logger", t.logger, f"one of {list(loggers)}")
+    if t.logger == "tensorboard":
+        require_tensorboard()
     eval_params(cfg)
     validate_algo(cfg)
     if cfg.algo.name == "gcpo":
@@ -139,6 +144,10 @@ def run(cfg: DictConfig) -> None:
         wall,
         kept_dir=ckpt,
     )
+    board = TensorBoardLog(out / "tensorboard") if t.logger == "tensorboard" else None
+    if board is not None and cfg.resume is not None and Path(str(cfg.resume)) != out:
+        for row in rows:  # a resume into a new directory: its metrics.csv starts with these
+            board(row)
     tty = sys.stderr.isatty()
     columns = [
         TextColumn("{task.description}"),
@@ -154,6 +163,8 @@ def run(cfg: DictConfig) -> None:
             )
 
             def report(row: dict) -> None:
+                if board is not None:
+                    board(row)
                 live = _live(row)
                 progress.update(bar, advance=1, live=live)
                 if not tty:
@@ -162,18 +173,18 @@ def run(cfg: DictConfig) -> None:
 
             runner.learn(report)
     except KeyboardInterrupt:
-        _close(env, evaluation)
+        _close(env, evaluation, board)
         print(f"gcpo: interrupted; saved {ckpt / 'last.pt'} (resume={out})", file=sys.stderr)
         raise SystemExit(130) from None
     except (NonFinite, WorkerError) as exc:  # nothing of this step is kept or learnt from
-        _close(env, evaluation)
+        _close(env, evaluation, board)
         print(
             f"gcpo: training stopped at plan step {trainer.plan_index}: {exc}; last good state "
             f"(plan step {runner.good_state['counters']['plan_index']}) in {ckpt / 'last.pt'}",
             file=sys.stderr,
         )
         raise SystemExit(1) from None
-    _close(env, evaluation)
+    _close(env, evaluation, board)
     files = {}
     if t.export:
         files = {
@@ -206,10 +217,12 @@ def _summary(cfg: DictConfig, runner: Runner, plan_steps: int, ckpt: Path, files
     }
 
 
-def _close(env, evaluation: PeriodicEvaluation | None) -> None:
+def _close(env, evaluation: PeriodicEvaluation | None, board: TensorBoardLog | None) -> None:
     env.close()
     if evaluation is not None:
         evaluation.close()
+    if board is not None:
+        board.close()
 
 
 def _live(row: dict) -> str:

@@ -199,6 +199,37 @@ CASES = {
         ("fit-actuator", "debug=smoke", "fit_actuator.logs=[{log_fine},{log_nan}]"),
         "log_nan.csv: row 31, column 'velocity'",
     ),
+    # render and the training logger
+    "render: unknown agent": (
+        ("render", "debug=smoke", "actuator=pd", "render.agents=[walker]"),
+        "config key 'render.agents' = 'walker': expected one of ['policy', 'trot', 'trot_omni']",
+    ),
+    "render: the policy without a checkpoint": (
+        ("render", "debug=smoke", "actuator=pd"),
+        "config key 'checkpoint' = None: expected a train run directory or .pt file",
+    ),
+    "render: a frame rate that is no divisor of 400 Hz": (
+        ("render", "debug=smoke", "actuator=pd", "render.agents=[trot]", "render.fps=30"),
+        "config key 'render.fps' = 30",
+    ),
+    "render: an odd width": (
+        ("render", "debug=smoke", "actuator=pd", "render.agents=[trot]", "render.width=161"),
+        "config key 'render.width' = 161: expected an even number",
+    ),
+    "render: a command without its duration": (
+        (
+            "render",
+            "debug=smoke",
+            "actuator=pd",
+            "render.agents=[trot]",
+            "render.commands=[[1,0,0]]",
+        ),
+        "config key 'render.commands'",
+    ),
+    "train: unknown logger": (
+        ("train", "debug=smoke", "actuator=pd", "algo=ppo", "train.logger=wandb"),
+        "config key 'train.logger' = 'wandb': expected one of ['csv', 'tensorboard']",
+    ),
     # plot and reproduce
     "plot: run without traces": (("plot", "kde", "{evaluate_stub}"), "traces.parquet"),
     "plot: run without metrics": (("plot", "curves", "{train_stub}"), "metrics.csv"),

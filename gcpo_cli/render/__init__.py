@@ -1,0 +1,1 @@
+"""Videos of agents walking (``gcpo render``): camera frames, overlays, tiling and files."""
