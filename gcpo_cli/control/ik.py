@@ -12,33 +12,53 @@ import numpy as np
 
 from gcpo_cli.robot.description import RobotDescription
 
+_CHAINS: dict[str, tuple[np.ndarray, ...]] = {}  # robot digest -> its legs' IK constants
+
+
+def _chain(robot: RobotDescription) -> tuple[np.ndarray, ...]:
+    """The legs' IK constants as (4, ...) arrays, once per robot."""
+    found = _CHAINS.get(robot.digest())
+    if found is not None:
+        return found
+    legs = robot.legs
+    haa = np.stack([leg.haa_origin for leg in legs])  # (4, 3)
+    hfe = np.stack([leg.hfe_origin for leg in legs])
+    kfe = np.stack([leg.kfe_origin for leg in legs])
+    foot = np.stack([leg.foot_in_shank for leg in legs])
+    lateral = hfe[:, 1] + kfe[:, 1] + foot[:, 1]
+    k = kfe[:, 0] + 1j * kfe[:, 2]
+    f = foot[:, 0] + 1j * foot[:, 2]
+    if len(_CHAINS) > 64:  # randomised robots: a few hundred distinct ones in a long run
+        _CHAINS.clear()
+    found = _CHAINS[robot.digest()] = (haa, hfe, lateral, k, f)
+    return found
+
 
 def leg_ik(robot: RobotDescription, feet: np.ndarray) -> np.ndarray:
-    """Joint positions (N, 12) that put the feet at ``feet`` (N, 4, 3), base frame."""
+    """Joint positions (N, 12) that put the feet at ``feet`` (N, 4, 3), base frame; the four
+    legs at once (one numpy call per step of the solution, not four: 4x fewer calls for the
+    trot, which solves three times a control step)."""
     n = feet.shape[0]
-    q = np.empty((n, 4, 3))
-    nominal = robot.nominal_q.reshape(4, 3)
-    for i, leg in enumerate(robot.legs):
-        d = feet[:, i] - leg.haa_origin
-        lateral = leg.hfe_origin[1] + leg.kfe_origin[1] + leg.foot_in_shank[1]
-        r = np.maximum(np.hypot(d[:, 1], d[:, 2]), abs(lateral) + 1e-9)
-        phi = np.arctan2(d[:, 2], d[:, 1])
-        # y' = dy cos a + dz sin a = lateral; of the two roots keep the one with the foot below
-        spread = np.arccos(np.clip(lateral / r, -1.0, 1.0))
-        cands = [phi + spread, phi - spread]
-        z_down = [-d[:, 1] * np.sin(a) + d[:, 2] * np.cos(a) for a in cands]
-        haa = np.where(z_down[0] < z_down[1], cands[0], cands[1])
-        haa = (haa + np.pi) % (2 * np.pi) - np.pi
-        z_hip = -d[:, 1] * np.sin(haa) + d[:, 2] * np.cos(haa)
-        target = (d[:, 0] - leg.hfe_origin[0]) + 1j * (z_hip - leg.hfe_origin[2])
-        k = leg.kfe_origin[0] + 1j * leg.kfe_origin[2]
-        f = leg.foot_in_shank[0] + 1j * leg.foot_in_shank[2]
-        cos_rel = (np.abs(target) ** 2 - abs(k) ** 2 - abs(f) ** 2) / (2 * abs(k) * abs(f))
-        rel = np.arccos(np.clip(cos_rel, -1.0, 1.0))
-        base_angle = np.angle(f) - np.angle(k)
-        kfe_a, kfe_b = base_angle - rel, base_angle + rel
-        kfe_a, kfe_b = ((x + np.pi) % (2 * np.pi) - np.pi for x in (kfe_a, kfe_b))
-        kfe = np.where(np.abs(kfe_a - nominal[i, 2]) < np.abs(kfe_b - nominal[i, 2]), kfe_a, kfe_b)
-        hfe = np.angle(k + np.exp(-1j * kfe) * f) - np.angle(target)
-        q[:, i] = np.stack([haa, (hfe + np.pi) % (2 * np.pi) - np.pi, kfe], axis=1)
+    haa_origin, hfe_origin, lateral, k, f = _chain(robot)
+    nominal_kfe = robot.nominal_q.reshape(4, 3)[:, 2]
+    d = feet - haa_origin  # (N, 4, 3)
+    r = np.maximum(np.hypot(d[..., 1], d[..., 2]), np.abs(lateral) + 1e-9)
+    phi = np.arctan2(d[..., 2], d[..., 1])
+    # y' = dy cos a + dz sin a = lateral; of the two roots keep the one with the foot below
+    spread = np.arccos(np.clip(lateral / r, -1.0, 1.0))
+    cand_a, cand_b = phi + spread, phi - spread
+    z_a = -d[..., 1] * np.sin(cand_a) + d[..., 2] * np.cos(cand_a)
+    z_b = -d[..., 1] * np.sin(cand_b) + d[..., 2] * np.cos(cand_b)
+    haa = np.where(z_a < z_b, cand_a, cand_b)
+    haa = (haa + np.pi) % (2 * np.pi) - np.pi
+    z_hip = -d[..., 1] * np.sin(haa) + d[..., 2] * np.cos(haa)
+    target = (d[..., 0] - hfe_origin[:, 0]) + 1j * (z_hip - hfe_origin[:, 2])
+    cos_rel = (np.abs(target) ** 2 - np.abs(k) ** 2 - np.abs(f) ** 2) / (2 * np.abs(k) * np.abs(f))
+    rel = np.arccos(np.clip(cos_rel, -1.0, 1.0))
+    base_angle = np.angle(f) - np.angle(k)
+    kfe_a = (base_angle - rel + np.pi) % (2 * np.pi) - np.pi
+    kfe_b = (base_angle + rel + np.pi) % (2 * np.pi) - np.pi
+    kfe = np.where(np.abs(kfe_a - nominal_kfe) < np.abs(kfe_b - nominal_kfe), kfe_a, kfe_b)
+    hfe = np.angle(k + np.exp(-1j * kfe) * f) - np.angle(target)
+    q = np.stack([haa, (hfe + np.pi) % (2 * np.pi) - np.pi, kfe], axis=2)
     return q.reshape(n, 12)

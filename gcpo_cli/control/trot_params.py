@@ -56,7 +56,12 @@ class TrotParams:
 
     @classmethod
     def from_config(cls, group: Mapping) -> TrotParams:
-        """From the ``controller`` group."""
+        """From the ``controller`` group, as plain Python values: an OmegaConf ``fast`` raised
+        and caught a missing-key error inside ``scheduled`` at every control step (0.9 ms)."""
+        from omegaconf import DictConfig, OmegaConf
+
+        if isinstance(group, DictConfig):
+            group = OmegaConf.to_container(group, resolve=True)
         return from_group(cls, group, "controller")
 
     def __post_init__(self) -> None:

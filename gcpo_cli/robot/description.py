@@ -127,9 +127,16 @@ class RobotDescription:
             adapter_in_shank=adapter,
         )
 
-    @property
+    @functools.cached_property
     def legs(self) -> tuple[Leg, ...]:
-        return tuple(self.leg(name) for name in LEG_NAMES)
+        """Built once per description (the trot's IK reads them three times a control step);
+        read-only arrays, so that no caller can change the robot through them."""
+        built = tuple(self.leg(name) for name in LEG_NAMES)
+        for leg in built:
+            for value in vars(leg).values():
+                if isinstance(value, np.ndarray):
+                    value.setflags(write=False)
+        return built
 
     @property
     def foot_radius(self) -> float:
