@@ -24,6 +24,13 @@ _TRIANGLE_EDGES = (
     ((3, 1), (5, 1), (4, -1)),
 )
 _TRIANGLE_FEET = ((0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3))
+# the same as index arrays, so that the four triangles are tested in one pass (the function
+# runs at every control step, and at the training's 32 instances per process its cost was the
+# number of numpy calls, not their size)
+_I, _J = np.array(_PAIRS).T
+_EDGE = np.array([[k for k, _ in edges] for edges in _TRIANGLE_EDGES])  # (4, 3) pair index
+_SIGN = np.array([[sign for _, sign in edges] for edges in _TRIANGLE_EDGES], dtype=float)
+_FEET = np.array(_TRIANGLE_FEET)  # (4, 3)
 
 
 def distance_to_support(point: np.ndarray, feet_xy: np.ndarray, contact: np.ndarray) -> np.ndarray:
@@ -35,22 +42,17 @@ def distance_to_support(point: np.ndarray, feet_xy: np.ndarray, contact: np.ndar
     foot. Both are exact with fixed index sets. No foot in contact gives +inf.
     """
     d = feet_xy - point[:, None, :]  # (N, 4, 2)
-    i, j = np.array(_PAIRS).T
-    di, dj = d[:, i], d[:, j]  # (N, 6, 2)
+    di, dj = d[:, _I], d[:, _J]  # (N, 6, 2)
     cross = di[..., 0] * dj[..., 1] - di[..., 1] * dj[..., 0]  # (N, 6)
-    inside = np.zeros(len(point), dtype=bool)
-    for edges, feet in zip(_TRIANGLE_EDGES, _TRIANGLE_FEET, strict=True):
-        signed = [cross[:, k] * sign for k, sign in edges]
-        same = ((signed[0] >= 0) & (signed[1] >= 0) & (signed[2] >= 0)) | (
-            (signed[0] <= 0) & (signed[1] <= 0) & (signed[2] <= 0)
-        )
-        area = np.abs(signed[0] + signed[1] + signed[2]) > 1e-12
-        inside |= same & area & contact[:, feet[0]] & contact[:, feet[1]] & contact[:, feet[2]]
+    signed = cross[:, _EDGE] * _SIGN  # (N, 4 triangles, 3 edges)
+    same = (signed >= 0).all(axis=2) | (signed <= 0).all(axis=2)
+    area = np.abs(signed[..., 0] + signed[..., 1] + signed[..., 2]) > 1e-12
+    inside = (same & area & contact[:, _FEET].all(axis=2)).any(axis=1)
     seg = dj - di
     length2 = np.maximum(np.sum(seg * seg, axis=2), 1e-12)
     t = np.clip(-np.sum(di * seg, axis=2) / length2, 0.0, 1.0)
     seg_dist = np.linalg.norm(di + t[..., None] * seg, axis=2)
-    seg_dist = np.where(contact[:, i] & contact[:, j], seg_dist, np.inf)
+    seg_dist = np.where(contact[:, _I] & contact[:, _J], seg_dist, np.inf)
     foot_dist = np.where(contact, np.linalg.norm(d, axis=2), np.inf)
     nearest = np.minimum(seg_dist.min(axis=1), foot_dist.min(axis=1))
     return np.where(inside, 0.0, nearest)
