@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import zipfile
@@ -14,13 +15,15 @@ import pytest
 REPO = Path(__file__).resolve().parent.parent
 
 
-def gcpo(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+def gcpo(*args: str, cwd: Path, env: dict | None = None) -> subprocess.CompletedProcess:
+    """``gcpo <args>`` in ``cwd``; ``env``: variables set on top of this process's."""
     return subprocess.run(
         [sys.executable, "-m", "gcpo_cli", *args],
         cwd=cwd,
         capture_output=True,
         text=True,
         timeout=300,
+        env=None if env is None else {**os.environ, **env},
     )
 
 

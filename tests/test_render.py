@@ -4,23 +4,9 @@ in both simulators side by side, and a MuJoCo without an offscreen OpenGL refuse
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 
 import numpy as np
-from test_cli import run_dirs
-
-
-def gcpo(*args: str, cwd, env: dict | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "gcpo_cli", *args],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env={**os.environ, **(env or {})},
-    )
+from test_cli import gcpo, run_dirs
 
 
 def test_two_controllers_in_both_simulators_tile_into_one_video(tmp_path):
