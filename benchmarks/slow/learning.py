@@ -7,8 +7,9 @@ budget of environment steps in all (``--budget``, default 2 M). GCPO's teacher s
 DART reference data (``gcpo gen-reference`` on the same network) is paid out of its budget, so its
 Alg. 1 schedule is cut to what is left. Learning is read from the deterministic evaluations in
 each run's metrics.csv (``eval_*``, every 10 policy iterations: the nominal robot, no noise, η off,
-falls counted), never from training rollouts: steps to a settled forward RMS <= 0.15 m/s at every
-evaluated command with no fall, the final figures and the wall time. Then each learner's policy
+falls counted), never from training rollouts: steps (and wall-clock minutes, the teacher's data
+included) to a settled forward RMS <= 0.15 m/s at every evaluated command with no fall, the
+final figures and the wall time. Then each learner's policy
 and the trot controller go through ``gcpo evaluate scenario=tracking`` (8 episodes, seed 0). The
 policy is chosen among the best ``train.eval.keep`` periodic evaluations' checkpoints
 (``experiment=walk``: 4) by the same scenario under another seed (1000 + ``--seed``): fewest
@@ -71,13 +72,30 @@ def schedules(budget: int, teacher: int, seed: int, experiment: str) -> tuple[di
     return out, batch
 
 
-def steps_to_threshold(m: pd.DataFrame, offset: int) -> int | None:
+def first_walking(m: pd.DataFrame) -> pd.Series | None:
+    """The first periodic evaluation at the bar: worst settled forward RMS <= 0.15, no fall."""
     rows = m[m["eval_rms_forward_max"].notna()]
     ok = rows[(rows["eval_rms_forward_max"] <= THRESHOLD) & (rows["eval_falls"] == 0)]
-    return int(ok["env_steps"].iloc[0]) + offset if len(ok) else None
+    return ok.iloc[0] if len(ok) else None
 
 
-def summary(m: pd.DataFrame, offset: int, wall: float) -> dict:
+def steps_to_threshold(m: pd.DataFrame, offset: int) -> int | None:
+    row = first_walking(m)
+    return None if row is None else int(row["env_steps"]) + offset
+
+
+def minutes_to_threshold(m: pd.DataFrame, teacher_wall: float | None) -> float | None:
+    """Wall-clock minutes to the first evaluation at the bar: the training's own clock at that
+    row (metrics.csv ``wall_s``, the stage's start-up left out) plus, for GCPO, the time its
+    reference data took to record (None when that data was made by an earlier invocation
+    that did not time it)."""
+    row = first_walking(m)
+    if row is None or teacher_wall is None:
+        return None
+    return round((float(row["wall_s"]) + teacher_wall) / 60.0, 1)
+
+
+def summary(m: pd.DataFrame, offset: int, wall: float, teacher_wall: float | None) -> dict:
     rows = m[m["eval_rms_forward_max"].notna()]
     last = rows.iloc[-1]
     best = rows.loc[(rows["eval_rms_forward_max"] + 1e3 * rows["eval_falls"]).idxmin()]
@@ -85,6 +103,7 @@ def summary(m: pd.DataFrame, offset: int, wall: float) -> dict:
         "env_steps": int(m["env_steps"].iloc[-1]) + offset,
         "wall_s": round(wall, 1),
         "steps_to_rms_0.15_no_fall": steps_to_threshold(m, offset),
+        "minutes_to_rms_0.15_no_fall": minutes_to_threshold(m, teacher_wall),
         "final_eval": {c: round(float(last[f"eval_rms_forward_{c}"]), 4) for c in EVAL_COMMANDS},
         "final_eval_falls": int(last["eval_falls"]),
         "best_eval_rms_max": round(float(best["eval_rms_forward_max"]), 4),
@@ -182,8 +201,9 @@ def main() -> None:
     if not net.exists():
         gcpo(out, "fit-actuator")
     reference = out / "data" / "reference" / "walk.parquet"
+    timing = reference.with_name("walk.wall_s.json")  # how long the teacher's data took
     if not reference.exists():
-        gcpo(
+        teacher_wall = gcpo(
             out,
             "gen-reference",
             "gen_reference.name=walk",
@@ -191,6 +211,8 @@ def main() -> None:
             f"seed={args.seed}",
             f"controller={args.teacher}",
         )
+        timing.write_text(json.dumps({"wall_s": teacher_wall}))
+    recorded = json.loads(timing.read_text())["wall_s"] if timing.is_file() else None
     meta = json.loads(reference.with_suffix(".json").read_text())
     n_envs = meta["config"]["gen_reference"]["num_envs"]
     teacher = int(round(sum(s["duration_s"] for s in meta["schedule"]) / meta["control_dt"]))
@@ -240,7 +262,7 @@ def main() -> None:
             )
         m = pd.read_csv(run / "metrics.csv")
         curves[algo] = m.assign(total_steps=m["env_steps"] + offset)
-        results[algo] = summary(m, offset, wall)
+        results[algo] = summary(m, offset, wall, recorded if algo == "gcpo" else 0.0)
         if algo == "gcpo":
             results[algo]["teacher_steps"] = teacher
         chosen, candidates = select(out, run, net, args.reuse, 1000 + args.seed)
@@ -275,6 +297,7 @@ def _markdown(results: dict) -> str:
         "env_steps",
         "wall_s",
         "steps_to_rms_0.15_no_fall",
+        "minutes_to_rms_0.15_no_fall",
         "final_eval",
         "final_eval_falls",
         "best_eval_rms_max",
