@@ -35,8 +35,13 @@ def _controllers() -> list[str]:
     return sorted(p.stem for p in (config_dir() / "controller").glob("*.yaml") if p.stem != POLICY)
 
 
+def _names(value) -> list:
+    """A list key given one name (``render.agents=trot``) means that name alone."""
+    return [value] if isinstance(value, str) else list(value or [])
+
+
 def _agents(cfg: DictConfig) -> list[str]:
-    agents = list(cfg.render.agents or [])
+    agents = _names(cfg.render.agents)
     allowed = [POLICY, *_controllers()]
     require(len(agents) > 0, "render.agents", agents, f"a non-empty list of {allowed}")
     for name in agents:
@@ -45,7 +50,7 @@ def _agents(cfg: DictConfig) -> list[str]:
 
 
 def _sims(cfg: DictConfig) -> list[str]:
-    sims = [str(cfg.sim.backend)] if cfg.render.sims is None else list(cfg.render.sims)
+    sims = [str(cfg.sim.backend)] if cfg.render.sims is None else _names(cfg.render.sims)
     require(len(sims) > 0, "render.sims", sims, f"null or a non-empty list of {list(BACKENDS)}")
     for name in sims:
         require(name in BACKENDS, "render.sims", name, f"one of {list(BACKENDS)}")
