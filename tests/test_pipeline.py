@@ -249,6 +249,38 @@ def test_ctrl_c_saves_and_resume_finishes_the_plan_the_same_way_every_time(workd
     assert resumed[0]["env_steps"].iloc[-1] == reference["env_steps"].iloc[-1]
 
 
+def test_a_checkpoint_from_before_train_logger_resumes(workdir, tmp_path):
+    """A run saved before ``train.logger`` existed (its config without the key) resumes, with
+    metrics.csv only."""
+    import shutil
+
+    from gcpo_cli.rl.checkpoint import save_checkpoint
+
+    (run,) = [
+        r
+        for r in run_dirs(workdir, "train")
+        if "seed: 5" in (r / "resolved_config.yaml").read_text()
+    ]
+    old = tmp_path / "old_run"
+    shutil.copytree(run, old, ignore=shutil.ignore_patterns("tensorboard"))
+    payload = load_checkpoint(old / "checkpoints" / "last.pt")
+    del payload["config"]["train"]["logger"]
+    save_checkpoint(
+        old / "checkpoints" / "last.pt",
+        payload["trainer"],
+        payload["arch"],
+        payload["config"],
+        payload["info"],
+    )
+    seen = set(run_dirs(workdir, "train"))
+    res = gcpo("train", f"resume={old}", cwd=workdir)
+    assert res.returncode == 0, res.stderr
+    (new,) = set(run_dirs(workdir, "train")) - seen  # the plan was done: nothing to add
+    summary = json.loads((new / "summary.json").read_text())
+    assert summary["env_steps"] == payload["info"]["env_steps"]
+    assert not (new / "tensorboard").exists()
+
+
 def test_train_refuses_missing_inputs(tmp_path):
     res = gcpo("train", "debug=smoke", cwd=tmp_path)
     assert res.returncode == 2 and "gcpo fit-actuator" in res.stderr

@@ -65,6 +65,11 @@ def _config(cfg: DictConfig) -> DictConfig:
     return saved
 
 
+def _logger(cfg: DictConfig) -> str:
+    """``train.logger``; a checkpoint saved before the key existed resumes with metrics.csv."""
+    return str(cfg.train.get("logger", "csv"))
+
+
 def eval_params(cfg: DictConfig) -> EvalParams:
     e = OmegaConf.to_container(cfg.train.eval, resolve=True)
     e["commands"] = tuple(tuple(float(x) for x in c) for c in e["commands"])
@@ -88,8 +93,9 @@ def validate(cfg: DictConfig) -> None:
         "an integer >= 1",
     )
     loggers = ("csv", "tensorboard")
-    require(t.logger in loggers, "train.logger", t.logger, f"one of {list(loggers)}")
-    if t.logger == "tensorboard":
+    logger = _logger(cfg)
+    require(logger in loggers, "train.logger", logger, f"one of {list(loggers)}")
+    if logger == "tensorboard":
         require_tensorboard()
     eval_params(cfg)
     validate_algo(cfg)
@@ -144,7 +150,7 @@ def run(cfg: DictConfig) -> None:
         wall,
         kept_dir=ckpt,
     )
-    board = TensorBoardLog(out / "tensorboard") if t.logger == "tensorboard" else None
+    board = TensorBoardLog(out / "tensorboard") if _logger(cfg) == "tensorboard" else None
     if board is not None and cfg.resume is not None and Path(str(cfg.resume)) != out:
         for row in rows:  # a resume into a new directory: its metrics.csv starts with these
             board(row)
