@@ -278,6 +278,9 @@ def test_a_checkpoint_from_before_train_logger_resumes(workdir, tmp_path):
     (new,) = set(run_dirs(workdir, "train")) - seen  # the plan was done: nothing to add
     summary = json.loads((new / "summary.json").read_text())
     assert summary["env_steps"] == payload["info"]["env_steps"]
+    pd.testing.assert_frame_equal(
+        pd.read_csv(new / "metrics.csv"), pd.read_csv(run / "metrics.csv")
+    )
     assert not (new / "tensorboard").exists()
 
 

@@ -146,11 +146,14 @@ class Runner:
         self.good_state = copy.deepcopy(t.state_dict())
         row["wall_s"] = self.wall_offset + time.perf_counter() - self._started
         self.rows.append(row)
+        self._write_metrics()
+        self._checkpoints(row)
+        return row
+
+    def _write_metrics(self) -> None:
         atomic_write(
             self.out / "metrics.csv", lambda p: pd.DataFrame(self.rows).to_csv(p, index=False)
         )
-        self._checkpoints(row)
-        return row
 
     def _checkpoints(self, row: dict) -> None:
         if self.save is None:
@@ -176,6 +179,8 @@ class Runner:
         """Every remaining plan step; ``last.pt`` holds the last finished one however the loop
         ends (the exception, if any, goes on to the caller)."""
         self._started = time.perf_counter()
+        if self.rows and self.trainer.plan_index >= len(self.steps):
+            self._write_metrics()  # a resume of a finished run: its directory gets the record too
         try:
             while self.trainer.plan_index < len(self.steps):
                 progress(self.step())
