@@ -25,6 +25,7 @@ import numpy as np
 
 from gcpo_cli.control.trot import TrotParams
 from gcpo_cli.env.factory import env_config, make_vector_env
+from gcpo_cli.errors import GcpoError
 from gcpo_cli.evaluate.agents import TrotAgent
 from gcpo_cli.hydra_configs import group_option
 from gcpo_cli.render import recorder, video
@@ -67,15 +68,9 @@ def loop(sim: str, seconds: float, frames: bool) -> dict:
 
 
 def mujoco_gl() -> bool:
-    os.environ.setdefault("MUJOCO_GL", "egl")
     try:
-        import mujoco
-
-        model = mujoco.MjModel.from_xml_string(
-            "<mujoco><worldbody><geom size='1'/></worldbody></mujoco>"
-        )
-        mujoco.Renderer(model, 8, 8).close()
-    except Exception:
+        recorder.require_offscreen_gl()
+    except GcpoError:
         return False
     return True
 

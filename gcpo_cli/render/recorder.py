@@ -9,6 +9,7 @@ tiled (a row per simulator, a column per agent) into one frame.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -17,6 +18,7 @@ import numpy as np
 
 from gcpo_cli.env.layout import obs_slices
 from gcpo_cli.env.settings import ETA_NAMES, KAPPA_NAMES
+from gcpo_cli.errors import GcpoError
 from gcpo_cli.render.overlay import GREY, RED, WHITE, Line, annotate
 from gcpo_cli.render.video import tile
 from gcpo_cli.sim.base import View
@@ -31,6 +33,27 @@ SHORT = {
     "foot_contacts": "contacts",
 }
 FELL_SHOWN_S = 1.0  # how long a panel says it fell (and respawned)
+
+
+def require_offscreen_gl() -> None:
+    """MuJoCo's renderer needs an offscreen OpenGL; EGL unless the user chose one. Checked by
+    making a renderer for a one-geom model (gcpo render, before anything is written; its
+    benchmark)."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    try:
+        import mujoco
+
+        model = mujoco.MjModel.from_xml_string(
+            "<mujoco><worldbody><geom size='1'/></worldbody></mujoco>"
+        )
+        mujoco.Renderer(model, 8, 8).close()
+    except Exception as exc:  # the GL libraries raise their own types
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise GcpoError(
+            f"render.sims: mujoco needs an offscreen OpenGL and MUJOCO_GL="
+            f"{os.environ['MUJOCO_GL']} did not work here ({first}); expected MUJOCO_GL=egl or "
+            "osmesa with its library installed, or render.sims=[pybullet]"
+        ) from None
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,6 @@ falls and κ violations per panel, and where the time went) and the resolved con
 
 from __future__ import annotations
 
-import os
 import sys
 
 import numpy as np
@@ -20,7 +19,7 @@ from rich.progress import Progress
 from gcpo_cli.control.trot import TrotParams
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.settings import BACKENDS, KAPPA_NAMES, EnvConfig
-from gcpo_cli.errors import GcpoError, require
+from gcpo_cli.errors import require
 from gcpo_cli.evaluate.agents import PolicyAgent, TrotAgent, policy_checkpoint, trained_network
 from gcpo_cli.hydra_app import resolved
 from gcpo_cli.hydra_configs import config_dir, group_option
@@ -111,26 +110,6 @@ def _check_sizes(r: DictConfig) -> None:
         require(isinstance(v, int | float) and v > 0, f"render.camera.{key}", v, "> 0")
 
 
-def _offscreen_gl() -> None:
-    """MuJoCo's renderer needs an offscreen OpenGL; EGL unless the user chose one. Checked by
-    making a renderer for a one-geom model, before anything is written."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    try:
-        import mujoco
-
-        model = mujoco.MjModel.from_xml_string(
-            "<mujoco><worldbody><geom size='1'/></worldbody></mujoco>"
-        )
-        mujoco.Renderer(model, 8, 8).close()
-    except Exception as exc:  # the GL libraries raise their own types
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise GcpoError(
-            f"render.sims: mujoco needs an offscreen OpenGL and MUJOCO_GL="
-            f"{os.environ['MUJOCO_GL']} did not work here ({first}); expected MUJOCO_GL=egl or "
-            "osmesa with its library installed, or render.sims=[pybullet]"
-        ) from None
-
-
 def _trot(name: str) -> TrotParams:
     """A conf/controller option's parameters, as `gcpo gen-reference controller=<name>` has."""
     return TrotParams.from_config(group_option("controller", name, stage="gen_reference"))
@@ -159,12 +138,14 @@ def validate(cfg: DictConfig) -> None:
     for name in sims:
         env_config({**resolved(cfg), "sim": _sim_config(cfg, name)})
     if "mujoco" in sims:
-        _offscreen_gl()
+        recorder.require_offscreen_gl()
 
 
-def _row(cfg: DictConfig, plain: dict, sim: str, agents: list[str], payload) -> recorder.Row:
-    steps = sum(n for _, n in _segments(cfg, float(plain["sim"]["control_dt"]))) + 1
-    task = {**plain["task"], "max_episode_steps": steps, "resample_s": None}
+def _row(
+    cfg: DictConfig, plain: dict, sim: str, agents: list[str], payload, steps: int
+) -> recorder.Row:
+    """One simulator's environment (episodes as long as the whole schedule) and its agents."""
+    task = {**plain["task"], "max_episode_steps": steps + 1, "resample_s": None}
     env_cfg: EnvConfig = env_config({**plain, "sim": _sim_config(cfg, sim), "task": task})
     env = make_vector_env(len(agents), env_cfg, workers=1)
     made = [
@@ -182,7 +163,7 @@ def run(cfg: DictConfig) -> None:
     torch.set_num_threads(1)
     agents, sims = _agents(cfg), _sims(cfg)
     if "mujoco" in sims:
-        _offscreen_gl()
+        recorder.require_offscreen_gl()
     plain = resolved(cfg)
     env_cfg = env_config(plain)
     dt = env_cfg.control_dt
@@ -203,9 +184,9 @@ def run(cfg: DictConfig) -> None:
     save_config(cfg, out)
     fps = 1.0 / (every * dt)
     gif = None if r.gif.width is None else out / "video.gif"
-    rows = [_row(cfg, plain, s, agents, payload) for s in sims]
-    files = video.VideoFiles(out / "video.mp4", fps, gif, int(r.gif.every), r.gif.width)
     total = sum(n for _, n in segments)
+    rows = [_row(cfg, plain, s, agents, payload, total) for s in sims]
+    files = video.VideoFiles(out / "video.mp4", fps, gif, int(r.gif.every), r.gif.width)
     try:
         with Progress(disable=not sys.stderr.isatty(), transient=True) as progress:
             bar = progress.add_task("render", total=total)
