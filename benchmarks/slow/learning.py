@@ -41,6 +41,13 @@ THRESHOLD = 0.15
 EVAL_COMMANDS = ("0.25_0_0", "0.5_0_0", "0.8_0_0")
 
 
+def code_commit() -> str:
+    """The commit of the code that runs the benchmark (its provenance; ship.py reads it)."""
+    root = Path(__file__).resolve().parents[2]
+    out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=root)
+    return out.stdout.strip() or "unknown"
+
+
 def gcpo(cwd: Path, *args: str) -> float:
     start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "gcpo_cli", *args], cwd=cwd, check=True)
@@ -195,6 +202,7 @@ def main() -> None:
         "--experiment", default="walk", help="the train experiment (walk, or walk_omni: + turns)"
     )
     args = parser.parse_args()
+    commit = code_commit()  # before the runs: the tree they ran on
     out = args.out.resolve()
     out.mkdir(parents=True, exist_ok=True)
     net = args.net.resolve() if args.net else out / "data" / "actuator" / "anydrive.pt"
@@ -282,6 +290,7 @@ def main() -> None:
         "experiment": args.experiment,
         "results": results,
         "seed": args.seed,
+        "commit": commit,
         "machine": MACHINE,
         "figure": str(out / "learning.png"),
     }

@@ -36,24 +36,28 @@ def main() -> None:
     parser.add_argument("--net", type=Path, required=True, help="the network it trained on")
     parser.add_argument("--net-command", default="gcpo fit-actuator", help="what fitted it")
     parser.add_argument("--net-commit", default=None, help="the commit that fitted it")
+    parser.add_argument(
+        "--commit", default=None, help="the benchmark's commit, where results.json has none"
+    )
     parser.add_argument("--out", type=Path, default=Path("pretrained"))
     args = parser.parse_args()
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     results = json.loads((args.bench / "results.json").read_text())
     gcpo = results["results"]["gcpo"]
-    sidecar = json.loads(args.net.with_suffix(".json").read_text())
-    shutil.copyfile(args.net, out / "anydrive.pt")
-    net_info = {
-        "file": NET,
-        "what": "actuator network (Hwangbo et al. 2019) of the analytic series-elastic drive",
-        "command": args.net_command,
-        "commit": args.net_commit or commit(),
-        "seed": sidecar["seed"],
-        "validation_rmse_nm": sidecar["rmse_nm"],
-        "samples": sidecar["samples"],
-    }
-    (out / "anydrive.json").write_text(json.dumps(net_info, indent=1) + "\n")
+    if args.net.resolve() != (out / "anydrive.pt").resolve():  # else: shipped already, kept
+        sidecar = json.loads(args.net.with_suffix(".json").read_text())
+        shutil.copyfile(args.net, out / "anydrive.pt")
+        net_info = {
+            "file": NET,
+            "what": "actuator network (Hwangbo et al. 2019) of the analytic series-elastic drive",
+            "command": args.net_command,
+            "commit": args.net_commit or commit(),
+            "seed": sidecar["seed"],
+            "validation_rmse_nm": sidecar["rmse_nm"],
+            "samples": sidecar["samples"],
+        }
+        (out / "anydrive.json").write_text(json.dumps(net_info, indent=1) + "\n")
 
     chosen = Path(gcpo.get("checkpoint", args.bench / "runs/gcpo/checkpoints/best.pt"))
     payload = load_checkpoint(chosen)
@@ -76,10 +80,12 @@ def main() -> None:
                 f"python benchmarks/slow/learning.py --out {args.bench} --net {args.net}",
                 f"--algos {','.join(a for a in results['results'] if a != 'trot')}",
                 f"--teacher {results.get('teacher', 'trot')}",
+                f"--experiment {results.get('experiment', 'walk')}",
+                f"--seed {results['seed']}",
                 *(f"--override {o}" for o in results["overrides"]),
             ]
         ),
-        "commit": commit(),
+        "commit": results.get("commit") or args.commit or commit(),
         "seed": results["seed"],
         "budget": results["budget"],
         "env_steps": gcpo["env_steps"],
