@@ -310,4 +310,4 @@ def test_the_shipped_policy_evaluates_right_after_install(tmp_path):
     provenance = json.loads((REPO / "pretrained" / "gcpo_policy.json").read_text())
     assert {"command", "commit", "budget", "evaluation"} <= set(provenance)
     (agent,) = evaluate_agents(out)  # no train run beside it: the legend reads the checkpoint
-    assert agent.label == "gcpo (pybullet, seed 0)" and agent.key == "gcpo"
+    assert agent.label == f"gcpo (pybullet, seed {provenance['seed']})" and agent.key == "gcpo"

@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
-from test_cli import gcpo, run_dirs
+from test_cli import REPO, gcpo, run_dirs
 
 from gcpo_cli.rl.checkpoint import load_checkpoint
 from gcpo_cli.rl.tensorboard import tag
@@ -140,6 +140,65 @@ def test_train_smoke_runs_all_phases_and_exports(workdir):
     assert (run / "plots" / "curves_discounted_return.pdf").read_bytes()[:5] == b"%PDF-"
     tags = assert_tensorboard_matches_metrics(run)
     assert {"eval/eval_falls", "losses/approx_kl", "timing/eval_s", "guided/guided_mse_val"} <= tags
+
+
+def _learning_bench(workdir, tmp_path):
+    """A learning benchmark's --out around the smoke run: its metrics and a results.json."""
+    run = [
+        r
+        for r in run_dirs(workdir, "train")
+        if "seed: 5" in (r / "resolved_config.yaml").read_text()
+    ][0]
+    bench = tmp_path / "bench"
+    (bench / "runs" / "gcpo").mkdir(parents=True)
+    (bench / "runs" / "gcpo" / "metrics.csv").write_text((run / "metrics.csv").read_text())
+    chosen = run / "checkpoints" / "best.pt"
+    gcpo_result = {"checkpoint": str(chosen), "env_steps": 999, "teacher_steps": 100}
+    gcpo_result |= {"selection": {"best.pt": [0, 0.1]}, "tracking": {"segments": []}}
+    results = {"budget": 5000, "overrides": ["reward.terms.linear_velocity.coef=8.0"]}
+    results |= {"teacher": "trot_omni", "experiment": "walk_omni", "seed": 1}
+    results |= {"commit": "abc1234", "machine": "test", "results": {"gcpo": gcpo_result}}
+    (bench / "results.json").write_text(json.dumps(results))
+    return bench, chosen
+
+
+def test_ship_copies_the_chosen_policy_with_the_command_that_made_it(workdir, tmp_path):
+    """benchmarks/slow/ship.py: the chosen checkpoint without optimiser state, pointed at the
+    shipped network, its provenance command complete (experiment, seed, overrides) and the
+    benchmark's own commit; a network already in the output keeps its provenance file."""
+    bench, chosen = _learning_bench(workdir, tmp_path)
+    out = tmp_path / "pretrained"
+    out.mkdir()
+    net = out / "anydrive.pt"
+    net.write_bytes((workdir / "data" / "actuator" / "anydrive.pt").read_bytes())
+    provenance = '{"file": "pretrained/anydrive.pt", "commit": "61f483e"}\n'
+    (out / "anydrive.json").write_text(provenance)
+    ship = [sys.executable, str(REPO / "benchmarks" / "slow" / "ship.py"), "--bench", str(bench)]
+    res = subprocess.run([*ship, "--net", str(net), "--out", str(out)], capture_output=True)
+    assert res.returncode == 0, res.stderr
+    assert (out / "anydrive.json").read_text() == provenance
+    info = json.loads((out / "gcpo_policy.json").read_text())
+    assert "--experiment walk_omni --seed 1" in info["command"]
+    assert info["command"].endswith("--override reward.terms.linear_velocity.coef=8.0")
+    assert info["commit"] == "abc1234" and info["seed"] == 1
+    original = load_checkpoint(chosen)
+    assert info["picked_at_env_steps"] == original["info"]["env_steps"] + 100
+    shipped = load_checkpoint(out / "gcpo_policy.pt")
+    assert shipped["config"]["actuator"]["path"] == "pretrained/anydrive.pt"
+    assert set(shipped["trainer"]) == {"policy", "counters"}
+    for key, value in original["trainer"]["policy"].items():
+        assert np.array_equal(np.asarray(shipped["trainer"]["policy"][key]), np.asarray(value))
+    # a network from elsewhere is copied in, with provenance from its fit sidecar
+    fresh = tmp_path / "fresh"
+    res = subprocess.run(
+        [*ship, "--net", str(workdir / "data" / "actuator" / "anydrive.pt"), "--out", str(fresh)],
+        capture_output=True,
+    )
+    assert res.returncode == 0, res.stderr
+    assert (fresh / "anydrive.pt").read_bytes() == net.read_bytes()
+    assert {"seed", "validation_rmse_nm", "samples"} <= set(
+        json.loads((fresh / "anydrive.json").read_text())
+    )
 
 
 def test_evaluate_runs_on_the_trained_policy_and_its_run_directory(workdir):
