@@ -15,19 +15,14 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
-import subprocess
 from pathlib import Path
 
 import pandas as pd
+from learning import code_commit  # this script's folder: benchmarks/slow
 
 from gcpo_cli.rl.checkpoint import load_checkpoint, save_checkpoint
 
 NET = "pretrained/anydrive.pt"
-
-
-def commit() -> str:
-    out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True)
-    return out.stdout.strip() or "unknown"
 
 
 def main() -> None:
@@ -52,7 +47,7 @@ def main() -> None:
             "file": NET,
             "what": "actuator network (Hwangbo et al. 2019) of the analytic series-elastic drive",
             "command": args.net_command,
-            "commit": args.net_commit or commit(),
+            "commit": args.net_commit or code_commit(),
             "seed": sidecar["seed"],
             "validation_rmse_nm": sidecar["rmse_nm"],
             "samples": sidecar["samples"],
@@ -85,7 +80,7 @@ def main() -> None:
                 *(f"--override {o}" for o in results["overrides"]),
             ]
         ),
-        "commit": results.get("commit") or args.commit or commit(),
+        "commit": results.get("commit") or args.commit or code_commit(),
         "seed": results["seed"],
         "budget": results["budget"],
         "env_steps": gcpo["env_steps"],
