@@ -28,7 +28,7 @@ from gcpo_cli.hydra_configs import group_option
 
 def surge(
     overrides: list[str], controller: str, speed: float, envs: int, seconds: float, settle: float
-):
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float]:
     """Per-step forward error, gait phase and two-feet flags (steps, envs) after ``settle`` s,
     the control step and the gait period."""
     cfg = env_config(overrides=overrides)
