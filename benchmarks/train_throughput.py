@@ -2,9 +2,15 @@
 
 train: the real stage (subprocess, its own run directory in a temporary folder) with the
 training configuration `gcpo train` uses by default (the actuator network, the paper's
-randomisation, l_episode 200; 64 environments over 2 workers, as --num-envs and --workers), on a
-short Alg. 1 schedule (3 guided updates, 5 aCPPO and 1 hCPPO iterations). Its rate is the run's
-environment steps over its wall time, guided and policy updates included.
+randomisation, l_episode 200, the periodic evaluation every 10 policy iterations; 64
+environments over 2 workers, as --num-envs and --workers), on a short Alg. 1 schedule: 3 guided
+updates, 19 aCPPO and 1 hCPPO iterations. Its rate is the steady state of a run: the
+environment steps of policy iterations 11-20 over the wall time between the ends of iterations
+10 and 20 (from metrics.csv), one evaluation period with its evaluation's cost in it, whether
+that runs in the stage's own process or in the background. Left out: the stage's start (the
+first rollout's resets, the guided updates) and its end (the wait for the last evaluation),
+which a real run of hundreds of iterations has once; the whole run's rate is reported beside it
+(`train_whole_run_steps_per_s`).
 env: the environment with the paper's randomisation and constraints on the same network and
 engine, driven by the standing controller, nothing else (`env_throughput.env_rate`).
 raw: the engine alone, static standing torques (`env_throughput.raw_rate`, or MuJoCo's with
@@ -24,6 +30,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+import pandas as pd
 from env_throughput import env_rate, median_ratio, parser_with_run_args, raw_rate, setting
 from mujoco_throughput import raw_mujoco_worker
 
@@ -46,15 +53,22 @@ def train_rate(cwd: Path, sim: str, num_envs: int, workers: int, k: int) -> dict
         f"train.num_envs={num_envs}",
         f"train.workers={workers}",
         "algo.schedule.outer_iterations=3",
-        "algo.schedule.lambda_d=-2.0",  # alpha: 1, 1, e^-2 -> ceil(0.865 * 5) = 5 aCPPO iterations
-        f"algo.schedule.c_max={5 * batch}",
+        "algo.schedule.lambda_d=-2.0",  # alpha: 1, 1, e^-2 -> ceil(0.8647 * 21.9) = 19 aCPPO
+        f"algo.schedule.c_max={int(21.9 * batch)}",
         "algo.schedule.s_max=20000",
         "algo.schedule.hard_iterations=1",
         f"algo.schedule.c_max_hard={batch}",
         f"hydra.run.dir=runs/{k}",
     )
-    summary = json.loads((cwd / "runs" / str(k) / "summary.json").read_text())
-    return {"rate": summary["env_steps"] / summary["wall_s"], "steps": summary["env_steps"]}
+    run = cwd / "runs" / str(k)
+    summary = json.loads((run / "summary.json").read_text())
+    m = pd.read_csv(run / "metrics.csv")
+    wall = m[m["kind"] != "guided"].set_index("iteration")["wall_s"]
+    return {
+        "rate": 10 * batch / (wall[20] - wall[10]),
+        "whole_run": summary["env_steps"] / summary["wall_s"],
+        "steps": summary["env_steps"],
+    }
 
 
 def main() -> None:
@@ -62,7 +76,7 @@ def main() -> None:
     parser.add_argument("--sim", choices=("pybullet", "mujoco"), default="pybullet")
     args = parser.parse_args()
     raw_worker = {"mujoco": raw_mujoco_worker}.get(args.sim)
-    runs: dict[str, list[float]] = {"raw": [], "env": [], "train": []}
+    runs: dict[str, list[float]] = {"raw": [], "env": [], "train": [], "whole": []}
     with tempfile.TemporaryDirectory() as tmp:
         cwd = Path(tmp)
         gcpo(cwd, "fit-actuator", "debug=smoke")
@@ -74,16 +88,19 @@ def main() -> None:
             runs["env"].append(env_rate(args.num_envs, args.workers, args.steps, extra))
             trained = train_rate(cwd, args.sim, args.num_envs, args.workers, k)
             runs["train"].append(trained["rate"])
+            runs["whole"].append(trained["whole_run"])
 
     result = {
         "benchmark": "train_throughput",
         "sim": args.sim,
         "train_steps_per_s": round(statistics.median(runs["train"]), 1),
+        "train_whole_run_steps_per_s": round(statistics.median(runs["whole"]), 1),
         "env_steps_per_s": round(statistics.median(runs["env"]), 1),
         "raw_sim_steps_per_s": round(statistics.median(runs["raw"]), 1),
         "train_over_env": median_ratio(runs, "train", "env"),
         "env_over_raw": median_ratio(runs, "env", "raw"),
         "train_over_raw": median_ratio(runs, "train", "raw"),
+        "whole_run_over_env": median_ratio(runs, "whole", "env"),
         "env_steps_per_round": trained["steps"],
         **setting(args),
     }

@@ -17,7 +17,10 @@ train:
   num_envs: 64
   workers: 2                        # processes stepping the environments (use every core)
   n_steps: 200                      # l_episode: steps per environment per policy iteration
-  torch_threads: 1                  # threads for the policy and its updates
+  torch_threads: 1                  # torch threads while the environments step (a second one
+                                    # competes with the workers for their cores: 6x slower, measured)
+  update_threads: ${train.workers}  # torch threads for the PPO and guided updates, which run
+                                    # while the workers wait (BENCHMARKS.md "Training throughput")
   reference: data/reference/trot.parquet   # D for the guided updates (gcpo only): gcpo gen-reference
   init_from: null                   # a checkpoint (.pt) whose policy starts the run (fine-tuning)
   checkpoint_every: 10              # policy iterations between checkpoints/last.pt
@@ -38,3 +41,5 @@ train:
     seed: 12345                     # the same start states at every evaluation of every run
     keep: 0                         # the best this many evaluated policies kept (eval_<steps>.pt,
                                     # rl/runner.py)
+    background: true                # in a child process at idle priority, while training goes on
+                                    # (its figures join their row when done); false: in this one

@@ -234,7 +234,7 @@ def test_batch_drops_discarded_steps_and_penalises_the_last_kept_one():
     assert values.shape == (3,)
 
 
-def small_trainer(seed: int = 0) -> Trainer:
+def small_trainer(seed: int = 0, update_threads: int = 1) -> Trainer:
     env = make_batch(2, ("randomization=paper", "task.max_episode_steps=1000"))
     reference = np.random.default_rng(seed).normal(0, 1, (400, OBS_DIM)).astype(np.float32)
     pool = ReferencePool(reference, reference[:, 10:22] * 0.1, np.random.default_rng(seed))
@@ -263,6 +263,7 @@ def small_trainer(seed: int = 0) -> Trainer:
         critic_warmup=0,
         freeze_norm=False,  # this test trainer's normaliser follows its rollouts
         imitation=algo(ImitationParams, "imitation"),
+        update_threads=update_threads,
     )
 
 
@@ -311,6 +312,43 @@ def test_same_seed_same_run():
     _same_rows(
         run_plan(small_trainer(), steps, len(steps)), run_plan(small_trainer(), steps, len(steps))
     )
+
+
+def test_updates_run_on_update_threads_and_rollouts_on_the_stages_own(monkeypatch):
+    """train.update_threads: the PPO and guided updates use more torch threads (the workers
+    wait meanwhile), the rollouts go on with the stage's one, and a run is still the same
+    under its seed."""
+    import gcpo_cli.rl.trainer as trainer_module
+
+    seen = {"update": set(), "guided": set(), "collect": set()}
+    real_update, real_guided = trainer_module.update, trainer_module.guided_update
+
+    def update(*args, **kwargs):
+        seen["update"].add(torch.get_num_threads())
+        return real_update(*args, **kwargs)
+
+    def guided(*args, **kwargs):
+        seen["guided"].add(torch.get_num_threads())
+        return real_guided(*args, **kwargs)
+
+    monkeypatch.setattr(trainer_module, "update", update)
+    monkeypatch.setattr(trainer_module, "guided_update", guided)
+    torch.set_num_threads(1)
+    steps = plan(SCHEDULE, batch_steps=32)
+    runs = []
+    for _ in range(2):
+        t = small_trainer(update_threads=2)
+        real_step = t.env.step
+
+        def step(actions, real_step=real_step):
+            seen["collect"].add(torch.get_num_threads())
+            return real_step(actions)
+
+        t.env.step = step
+        runs.append(run_plan(t, steps, len(steps)))
+    assert seen == {"update": {2}, "guided": {2}, "collect": {1}}
+    assert torch.get_num_threads() == 1
+    _same_rows(*runs)
 
 
 def test_episodes_span_policy_iterations():
@@ -476,6 +514,38 @@ def test_periodic_evaluation_of_a_standing_policy_scores_the_commands(tmp_path):
     assert out["eval_rms_forward_0.25_0_0"] == pytest.approx(0.25, abs=0.02)
     assert out["eval_rms_forward_0.5_0_0"] == pytest.approx(0.5, abs=0.02)  # task=walk resamples
     assert out["eval_rms_forward_max"] == out["eval_rms_forward_0.5_0_0"]  # ... not here
+
+
+def test_background_evaluation_judges_the_policy_as_it_was_submitted():
+    """train.eval.background: the evaluation in a child process gives the in-process figures,
+    for the policy as it was when submitted (an update after it does not reach the copy)."""
+    from gcpo_cli.hydra_app import resolved
+    from gcpo_cli.hydra_configs import compose
+    from gcpo_cli.rl.evaluation import BackgroundEvaluation, EvalParams, PeriodicEvaluation
+
+    plain = resolved(compose("train", ["actuator=pd", "task=walk"]))
+    p = configured(
+        EvalParams,
+        "train",
+        "train.eval",
+        every=1,
+        commands=((0.5, 0, 0),),
+        seconds=0.4,
+        settle_s=0.2,
+    )
+    here, there = PeriodicEvaluation(plain, p), BackgroundEvaluation(plain, p)
+    pi = policy()
+    try:
+        there.submit(7, pi)
+        expected = here(pi)
+        with torch.no_grad():
+            pi.actor[-1].bias.add_(0.3)  # the next update
+        (tag, figures), *more = there.wait()
+    finally:
+        here.close()
+        there.close()
+    assert tag == 7 and not more and figures["eval_s"] > 0
+    assert {k: figures[k] for k in expected} == expected
 
 
 def test_periodic_evaluation_can_start_each_command_from_standing_still():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 
@@ -24,15 +25,17 @@ _TRIANGLE_EDGES = (
     ((3, 1), (5, 1), (4, -1)),
 )
 _TRIANGLE_FEET = ((0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3))
-# the same as index arrays, so that the four triangles are tested in one pass (the function
-# runs at every control step, and at the training's 32 instances per process its cost was the
-# number of numpy calls, not their size)
-_I, _J = np.array(_PAIRS).T
-_EDGE = np.array([[k for k, _ in edges] for edges in _TRIANGLE_EDGES])  # (4, 3) pair index
-_SIGN = np.array([[sign for _, sign in edges] for edges in _TRIANGLE_EDGES], dtype=float)
-_FEET = np.array(_TRIANGLE_FEET)  # (4, 3)
+# (tuples: the compiled function below takes them as constants, and can then be cached)
+_I, _J = tuple(i for i, _ in _PAIRS), tuple(j for _, j in _PAIRS)
+_EDGE = tuple(tuple(k for k, _ in edges) for edges in _TRIANGLE_EDGES)  # (4, 3) pair index
+_SIGN = tuple(tuple(float(sign) for _, sign in edges) for edges in _TRIANGLE_EDGES)
+_FEET = _TRIANGLE_FEET  # (4, 3)
 
 
+# Compiled: it runs at every control step, and as ~25 numpy calls on (N, 6, 2) arrays it cost
+# ~110 us per step whatever N, nearly all per-call overhead (BENCHMARKS.md "Training
+# throughput"); compiled, a few microseconds.
+@numba.njit(cache=True)
 def distance_to_support(point: np.ndarray, feet_xy: np.ndarray, contact: np.ndarray) -> np.ndarray:
     """Distance (N,) from a ground point (N, 2) to the convex hull of the feet in contact.
 
@@ -41,18 +44,39 @@ def distance_to_support(point: np.ndarray, feet_xy: np.ndarray, contact: np.ndar
     sign. Outside, the nearest hull point lies on a segment between two contact feet or on a
     foot. Both are exact with fixed index sets. No foot in contact gives +inf.
     """
-    d = feet_xy - point[:, None, :]  # (N, 4, 2)
-    di, dj = d[:, _I], d[:, _J]  # (N, 6, 2)
-    cross = di[..., 0] * dj[..., 1] - di[..., 1] * dj[..., 0]  # (N, 6)
-    signed = cross[:, _EDGE] * _SIGN  # (N, 4 triangles, 3 edges)
-    same = (signed >= 0).all(axis=2) | (signed <= 0).all(axis=2)
-    area = np.abs(signed[..., 0] + signed[..., 1] + signed[..., 2]) > 1e-12
-    inside = (same & area & contact[:, _FEET].all(axis=2)).any(axis=1)
-    seg = dj - di
-    length2 = np.maximum(np.sum(seg * seg, axis=2), 1e-12)
-    t = np.clip(-np.sum(di * seg, axis=2) / length2, 0.0, 1.0)
-    seg_dist = np.linalg.norm(di + t[..., None] * seg, axis=2)
-    seg_dist = np.where(contact[:, _I] & contact[:, _J], seg_dist, np.inf)
-    foot_dist = np.where(contact, np.linalg.norm(d, axis=2), np.inf)
-    nearest = np.minimum(seg_dist.min(axis=1), foot_dist.min(axis=1))
-    return np.where(inside, 0.0, nearest)
+    n = point.shape[0]
+    out = np.empty(n)
+    d = np.empty((4, 2))
+    cross = np.empty(6)
+    for i in range(n):
+        for f in range(4):
+            d[f, 0], d[f, 1] = feet_xy[i, f, 0] - point[i, 0], feet_xy[i, f, 1] - point[i, 1]
+        for k in range(6):
+            a, b = _I[k], _J[k]
+            cross[k] = d[a, 0] * d[b, 1] - d[a, 1] * d[b, 0]
+        inside = False
+        for tri in range(4):
+            s0 = cross[_EDGE[tri][0]] * _SIGN[tri][0]
+            s1 = cross[_EDGE[tri][1]] * _SIGN[tri][1]
+            s2 = cross[_EDGE[tri][2]] * _SIGN[tri][2]
+            same = (s0 >= 0 and s1 >= 0 and s2 >= 0) or (s0 <= 0 and s1 <= 0 and s2 <= 0)
+            feet_down = contact[i, _FEET[tri][0]] and contact[i, _FEET[tri][1]]
+            if same and abs(s0 + s1 + s2) > 1e-12 and feet_down and contact[i, _FEET[tri][2]]:
+                inside = True
+        if inside:
+            out[i] = 0.0
+            continue
+        nearest = np.inf
+        for k in range(6):
+            a, b = _I[k], _J[k]
+            if contact[i, a] and contact[i, b]:
+                sx, sy = d[b, 0] - d[a, 0], d[b, 1] - d[a, 1]
+                length2 = max(sx * sx + sy * sy, 1e-12)
+                t = min(max(-(d[a, 0] * sx + d[a, 1] * sy) / length2, 0.0), 1.0)
+                ex, ey = d[a, 0] + t * sx, d[a, 1] + t * sy
+                nearest = min(nearest, np.sqrt(ex * ex + ey * ey))
+        for f in range(4):
+            if contact[i, f]:
+                nearest = min(nearest, np.sqrt(d[f, 0] * d[f, 0] + d[f, 1] * d[f, 1]))
+        out[i] = nearest
+    return out

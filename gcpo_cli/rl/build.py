@@ -88,8 +88,9 @@ def initial_policy(cfg: DictConfig, env, env_cfg):
     return policy
 
 
-def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int) -> Trainer:
-    """The Trainer for ``cfg.algo`` and ``cfg.policy`` on ``env``."""
+def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int, update_threads: int = 1) -> Trainer:
+    """The Trainer for ``cfg.algo`` and ``cfg.policy`` on ``env``; its updates run on
+    ``update_threads`` torch threads."""
     a = cfg.algo
     guided = from_group(GuidedParams, a.guided, "algo.guided")
     policy = initial_policy(cfg, env, env_cfg)
@@ -122,4 +123,5 @@ def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int) -> Trainer:
         int(a.critic_warmup),
         bool(a.freeze_norm) or cfg.train.get("init_from") is not None,
         from_group(ImitationParams, a.imitation, "algo.imitation"),
+        update_threads,
     )

@@ -12,18 +12,32 @@ iteration's row of ``metrics.csv`` as ``eval_*`` columns: per command the settle
 and the falls; over all of them the share of steps on two or more feet and the κ violation
 rates, by the one definition of :mod:`gcpo_cli.env.violations`. "Steps to threshold" is read
 from these columns.
+
+With ``background`` (the default) the evaluation runs in a child process at idle priority
+(:class:`BackgroundEvaluation`): training goes on while it runs, on the CPU time the training
+leaves idle (the stepping processes wait on each other, the workers on the updates), and its
+figures join their iteration's row when they are done. In this process it cost ~13 % of a
+training run's wall time (BENCHMARKS.md "Training throughput"). The figures are the same
+either way: the same policy, environments and seed.
 """
 
 from __future__ import annotations
 
+import contextlib
+import multiprocessing as mp
+import os
+import pickle
+import signal
+import time
 from dataclasses import dataclass
+from multiprocessing.connection import Connection
 
 import numpy as np
 import torch
 
 from gcpo_cli.env.protocol import ETA_NAMES, KAPPA_NAMES, obs_slices
 from gcpo_cli.env.violations import kappa_rates
-from gcpo_cli.errors import require
+from gcpo_cli.errors import RunFailure, require
 
 _FALL = ETA_NAMES.index("fall")
 _CMD = obs_slices()["command"]
@@ -41,6 +55,7 @@ class EvalParams:
     envs_per_command: int
     seed: int
     keep: int
+    background: bool
 
     def __post_init__(self) -> None:
         require(self.every >= 0, "train.eval.every", self.every, "an integer >= 0 (0: off)")
@@ -76,7 +91,9 @@ def eval_config(plain: dict) -> dict:
 
 
 class PeriodicEvaluation:
-    """A small batch of environments kept for the whole run, evaluated on demand."""
+    """A small batch of environments kept for the whole run, evaluated on demand: called, or
+    through ``submit`` / ``poll`` / ``wait`` (at once, in this process), the interface the
+    runner uses for this and :class:`BackgroundEvaluation` alike."""
 
     def __init__(self, plain: dict, p: EvalParams) -> None:
         from gcpo_cli.env.batched import BatchedANYmalEnv
@@ -90,6 +107,7 @@ class PeriodicEvaluation:
         cfg["task"] = {**cfg["task"], "max_episode_steps": self.steps + 1, "resample_s": None}
         self.commands = np.repeat(np.asarray(p.commands, dtype=float), p.envs_per_command, 0)
         self.env = BatchedANYmalEnv(env_config(cfg), len(self.commands), autoreset=False)
+        self._done: list[tuple[int, dict[str, float]]] = []
 
     def __call__(self, policy) -> dict[str, float]:
         p, n = self.p, len(self.commands)
@@ -132,5 +150,109 @@ class PeriodicEvaluation:
         out["eval_rms_forward_max"] = float(np.inf if np.isnan(rms).any() else max(rms))
         return out
 
+    def submit(self, tag: int, policy) -> None:
+        tick = time.perf_counter()
+        figures = self(policy)
+        self._done.append((tag, {**figures, "eval_s": time.perf_counter() - tick}))
+
+    def poll(self) -> list[tuple[int, dict[str, float]]]:
+        """The evaluations finished since the last call, as (tag, figures)."""
+        done, self._done = self._done, []
+        return done
+
+    def wait(self) -> list[tuple[int, dict[str, float]]]:
+        return self.poll()
+
     def close(self) -> None:
         self.env.close()
+
+
+def _idle_priority() -> None:
+    """Run only on CPU time nothing else wants (Linux SCHED_IDLE; elsewhere the lowest nice)."""
+    if hasattr(os, "sched_setscheduler") and hasattr(os, "SCHED_IDLE"):
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+    else:
+        os.nice(19)
+
+
+def _evaluate_in_background(conn: Connection, plain: dict, p: EvalParams) -> None:
+    _idle_priority()
+    torch.set_num_threads(1)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    evaluation = PeriodicEvaluation(plain, p)
+    try:
+        while (request := conn.recv()) is not None:
+            tag, policy = request
+            try:
+                evaluation.submit(tag, pickle.loads(policy))
+            except Exception as exc:  # the simulator or the policy raised: report, then stop
+                conn.send((tag, f"{type(exc).__name__}: {exc}"))
+                break
+            conn.send(evaluation.poll()[0])
+    except (EOFError, KeyboardInterrupt):  # the parent went away
+        pass
+    finally:
+        evaluation.close()
+        conn.close()
+
+
+class BackgroundEvaluation:
+    """:class:`PeriodicEvaluation` in a child process at idle priority: ``submit`` hands it a
+    copy of the policy and returns at once; ``poll`` gives the evaluations finished so far,
+    ``wait`` all of them, in the order submitted."""
+
+    def __init__(self, plain: dict, p: EvalParams) -> None:
+        self.p = p
+        ctx = mp.get_context("spawn")
+        self._conn, child = ctx.Pipe()
+        self._proc = ctx.Process(
+            target=_evaluate_in_background, args=(child, plain, p), daemon=True
+        )
+        self._proc.start()
+        child.close()
+        self._pending = 0
+
+    def submit(self, tag: int, policy) -> None:
+        # by value, now: through a pipe torch would share the tensors' memory, and the next
+        # update would change the policy under the evaluation
+        self._conn.send((tag, pickle.dumps(policy)))
+        self._pending += 1
+
+    def _receive(self) -> tuple[int, dict[str, float]]:
+        while not self._conn.poll(1.0):
+            if not self._proc.is_alive():
+                raise RunFailure(
+                    f"the background evaluation (pid {self._proc.pid}) died "
+                    f"(exit code {self._proc.exitcode})"
+                )
+        tag, figures = self._conn.recv()
+        self._pending -= 1
+        if isinstance(figures, str):
+            raise RunFailure(f"the background evaluation failed: {figures}")
+        return tag, figures
+
+    def poll(self) -> list[tuple[int, dict[str, float]]]:
+        done = []
+        while self._pending and self._conn.poll(0):
+            done.append(self._receive())
+        return done
+
+    def wait(self) -> list[tuple[int, dict[str, float]]]:
+        return [self._receive() for _ in range(self._pending)]
+
+    def close(self) -> None:
+        """Stop the child; an evaluation still running (a stopped run's) is not waited for."""
+        if self._pending:
+            self._proc.terminate()
+        else:
+            with contextlib.suppress(BrokenPipeError, OSError):  # it may have gone already
+                self._conn.send(None)
+        self._proc.join(timeout=5)
+        if self._proc.is_alive():
+            self._proc.kill()
+        self._conn.close()
+
+
+def make_evaluation(plain: dict, p: EvalParams) -> PeriodicEvaluation | BackgroundEvaluation:
+    """``train.eval``'s evaluation: in a child process with ``background``, else in this one."""
+    return BackgroundEvaluation(plain, p) if p.background else PeriodicEvaluation(plain, p)

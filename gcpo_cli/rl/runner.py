@@ -14,6 +14,10 @@ short periodic evaluation picks single checkpoints unreliably (measured: the bes
 learning benchmark stood over 8 episodes of the tracking scenario), so a longer evaluation can
 choose among these. A snapshot of the state after the last finished step is kept, so a stop
 (Ctrl-C, a NaN, a dead worker) never saves half a step.
+
+An evaluation may finish after its step (``train.eval.background``): its figures then join
+their row, and the checkpoints it decides are written from the state of that step, when they
+arrive; the loop waits for the last ones before it ends. A stop discards those still running.
 """
 
 from __future__ import annotations
@@ -29,12 +33,13 @@ import pandas as pd
 import torch
 
 from gcpo_cli.rl.algorithm import ScheduleStep
-from gcpo_cli.rl.evaluation import PeriodicEvaluation
+from gcpo_cli.rl.evaluation import BackgroundEvaluation, PeriodicEvaluation
 from gcpo_cli.rl.finite import NonFinite
 from gcpo_cli.rl.trainer import Trainer
 from gcpo_cli.runs import atomic_write
 
 Save = Callable[[str, dict], None]  # (checkpoint file name, trainer state) -> written
+Report = Callable[[dict], None]
 
 
 def check_finite(trainer: Trainer, row: dict) -> None:
@@ -84,7 +89,7 @@ class Runner:
         out: Path,
         save: Save | None = None,
         checkpoint_every: int = 10,
-        evaluation: PeriodicEvaluation | None = None,
+        evaluation: PeriodicEvaluation | BackgroundEvaluation | None = None,
         rows: list[dict] | None = None,
         wall_offset: float = 0.0,
         kept_dir: Path | None = None,
@@ -94,19 +99,21 @@ class Runner:
         self.evaluation = evaluation
         self.rows = list(rows or [])
         self.wall_offset = wall_offset
-        self._evaluated = evaluation is not None and evaluation.p.every > 0
-        scores = [s for s in (score(r, self._evaluated) for r in self.rows) if s is not None]
+        self._evaluated_run = evaluation is not None and evaluation.p.every > 0
+        scores = [s for s in (score(r, self._evaluated_run) for r in self.rows) if s is not None]
         self.best = max(scores) if scores else -np.inf
         # eval.keep: the k best evaluated policies, in kept_dir (on a resume: those still there)
         self.kept_dir = kept_dir
         self.keep = (
             0 if evaluation is None or save is None or kept_dir is None else evaluation.p.keep
         )
-        scored = [(score(r, self._evaluated), int(r["env_steps"])) for r in self.rows]
+        scored = [(score(r, self._evaluated_run), int(r["env_steps"])) for r in self.rows]
         kept = [(s, n) for s, n in scored if s is not None and self.keep]
         kept = [(s, n) for s, n in kept if (kept_dir / kept_name(n)).is_file()]
         self.kept = _ranked(kept)[: self.keep]
         self.good_state = copy.deepcopy(trainer.state_dict())  # a snapshot, not live tensors
+        self._evaluating: dict[int, dict] = {}  # row index -> the state its evaluation judges
+        self._on_evaluation: Report = lambda figures: None
         self._started = time.perf_counter()
 
     def _due(self, step: ScheduleStep) -> bool:
@@ -126,6 +133,7 @@ class Runner:
         else:
             stats = t.policy_optimization(step.kind, step.alpha)
         took = time.perf_counter() - start
+        due = self._due(step)
         row = {
             "plan_index": index,
             "kind": step.kind,
@@ -137,18 +145,34 @@ class Runner:
             "steps_per_s": (t.n_steps * t.env.num_envs / took) if step.kind != "guided" else 0.0,
             **stats,
         }
-        if self._due(step):
-            tick = time.perf_counter()
-            row.update(self.evaluation(t.policy))
-            row["eval_s"] = time.perf_counter() - tick
         check_finite(t, row)
         t.plan_index += 1
         self.good_state = copy.deepcopy(t.state_dict())
+        if due:
+            self._evaluating[len(self.rows)] = self.good_state
+            self.evaluation.submit(len(self.rows), t.policy)
         row["wall_s"] = self.wall_offset + time.perf_counter() - self._started
         self.rows.append(row)
-        self._write_metrics()
         self._checkpoints(row)
+        if self.evaluation is not None:
+            self._evaluated(self.evaluation.poll())
+        self._write_metrics()
         return row
+
+    def _evaluated(self, done: list[tuple[int, dict]]) -> None:
+        """Evaluation figures into their rows, and the checkpoints they decide."""
+        for index, figures in done:
+            row = self.rows[index]
+            row.update(figures)
+            state = self._evaluating.pop(index)
+            s = score(row, self._evaluated_run)
+            if self.save is not None and s is not None:
+                if s > self.best:
+                    self.best = s
+                    self.save("best.pt", state)
+                if self.keep:
+                    self._keep(s, int(row["env_steps"]), state)
+            self._on_evaluation({"plan_index": row["plan_index"], **figures})
 
     def _write_metrics(self) -> None:
         atomic_write(
@@ -156,34 +180,42 @@ class Runner:
         )
 
     def _checkpoints(self, row: dict) -> None:
+        """last.pt, and in a run without evaluations best.pt (the evaluated ones: _evaluated)."""
         if self.save is None:
             return
-        s = score(row, self._evaluated)
+        s = None if self._evaluated_run else score(row, False)
         if s is not None and s > self.best:
             self.best = s
             self.save("best.pt", self.good_state)
-        if self.keep and s is not None:
-            self._keep(s, int(row["env_steps"]))
         if row["kind"] != "guided" and self.trainer.iteration % self.checkpoint_every == 0:
             self.save("last.pt", self.good_state)
 
-    def _keep(self, s: float, env_steps: int) -> None:
+    def _keep(self, s: float, env_steps: int, state: dict) -> None:
         ranked = _ranked([*self.kept, (s, env_steps)])
         self.kept, dropped = ranked[: self.keep], ranked[self.keep :]
         if (s, env_steps) in self.kept:
-            self.save(kept_name(env_steps), self.good_state)
+            self.save(kept_name(env_steps), state)
         for _, old in dropped:
             (self.kept_dir / kept_name(old)).unlink(missing_ok=True)
 
-    def learn(self, progress: Callable[[dict], None] = lambda row: None) -> list[dict]:
+    def learn(
+        self, progress: Report = lambda row: None, evaluated: Report | None = None
+    ) -> list[dict]:
         """Every remaining plan step; ``last.pt`` holds the last finished one however the loop
-        ends (the exception, if any, goes on to the caller)."""
+        ends (the exception, if any, goes on to the caller). ``progress`` gets each step's row
+        as it ends, ``evaluated`` each evaluation's figures (with the row's ``plan_index``) as
+        they arrive."""
         self._started = time.perf_counter()
+        if evaluated is not None:
+            self._on_evaluation = evaluated
         if self.rows and self.trainer.plan_index >= len(self.steps):
             self._write_metrics()  # a resume of a finished run: its directory gets the record too
         try:
             while self.trainer.plan_index < len(self.steps):
                 progress(self.step())
+            if self.evaluation is not None:  # the evaluations still running
+                self._evaluated(self.evaluation.wait())
+                self._write_metrics()
         finally:
             if self.save is not None:
                 self.save("last.pt", self.good_state)

@@ -17,6 +17,8 @@ outlived a rollout (0.5 s) and the policy never saw a steady gait.
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -91,6 +93,17 @@ class Exploration:
         )
 
 
+@contextmanager
+def torch_threads(n: int) -> Iterator[None]:
+    """torch's intra-op threads set to ``n`` for a block, then back to what they were."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
 class Trainer:
     """Trains on ``env``, any vector env of :mod:`gcpo_cli.env.protocol`: a rollout reads its
     ``info`` costs, eta, reward_terms, base_twist, command and final_obs, and sets the
@@ -112,8 +125,13 @@ class Trainer:
         critic_warmup: int,
         freeze_norm: bool,
         imitation: ImitationParams,
+        update_threads: int = 1,
     ) -> None:
         self.env, self.policy, self.n_steps = env, policy, n_steps
+        # the updates run while the environments wait, so they may use the cores the worker
+        # processes step on (train.update_threads); collection keeps the stage's own setting,
+        # as a second torch thread there competes with the workers for their cores
+        self.update_threads = update_threads
         self.ppo, self.c, self.curriculum, self.guided_params = ppo, constraints, curriculum, guided
         self.pool = pool
         self.seed = seed
@@ -224,6 +242,20 @@ class Trainer:
         stats = self.collect()
         stats["collect_s"] = time.perf_counter() - tick
         tick = time.perf_counter()
+        with torch_threads(self.update_threads):
+            stats.update(self._update(kind, alpha))
+        stats["update_s"] = time.perf_counter() - tick
+        stats["log_std_mean"] = float(self.policy.log_std.detach().mean())
+        stats.update(noise_scale=self.noise_scale, reward_scale=self.reward_scale)
+        self.iteration += 1
+        c = self.curriculum
+        self.noise_scale = self.noise_scale**c.noise_exponent
+        self.reward_scale = self.reward_scale**c.reward_exponent
+        return stats
+
+    def _update(self, kind: str, alpha: float) -> dict[str, float]:
+        """Normaliser, batch (eta discard, GAE) and the policy update on the last rollout."""
+        stats: dict[str, float] = {}
         if not self.freeze_norm:
             self.policy.norm.update(torch.as_tensor(self.rollout.obs.reshape(-1, self.obs_dim)))
         batch = make_batch(
@@ -279,23 +311,17 @@ class Trainer:
             stats[f"limit_{name}"] = float(self.c.limits[k]) if self.c.hard[k] else float("nan")
             stats[f"zeta_{name}"] = float(zeta[k])
         stats.update(terms)
-        stats["update_s"] = time.perf_counter() - tick
         stats.update(kept_fraction=batch.kept, discarded_steps=float(batch.discarded))
-        stats["log_std_mean"] = float(self.policy.log_std.detach().mean())
-        stats.update(noise_scale=self.noise_scale, reward_scale=self.reward_scale)
-        self.iteration += 1
-        c = self.curriculum
-        self.noise_scale = self.noise_scale**c.noise_exponent
-        self.reward_scale = self.reward_scale**c.reward_exponent
         return stats
 
     # -- GuidedPolicyUpdate -------------------------------------------------------------------
     def guided(self, it_max: int) -> dict[str, float]:
         if self.pool is None:
             raise RuntimeError("guided update without a reference dataset")
-        return guided_update(
-            self.policy, self.guided_optimizer, self.pool, it_max, self.guided_params
-        )
+        with torch_threads(self.update_threads):
+            return guided_update(
+                self.policy, self.guided_optimizer, self.pool, it_max, self.guided_params
+            )
 
     # -- checkpoints --------------------------------------------------------------------------
     def state_dict(self) -> dict:

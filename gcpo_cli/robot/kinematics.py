@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import numba
 import numpy as np
 
 from gcpo_cli.robot.names import LEG_NAMES, LINK_KINDS
@@ -19,34 +20,12 @@ from gcpo_cli.robot.names import LEG_NAMES, LINK_KINDS
 if TYPE_CHECKING:  # the description imports this module for its own forward kinematics
     from gcpo_cli.robot.description import RobotDescription
 
-_X = np.array([1.0, 0.0, 0.0])
-
-
-def rot_x(angle: np.ndarray) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    m = np.zeros((*np.shape(angle), 3, 3))
-    m[..., 0, 0] = 1.0
-    m[..., 1, 1], m[..., 1, 2], m[..., 2, 1], m[..., 2, 2] = c, -s, s, c
-    return m
-
-
-def rot_y(angle: np.ndarray) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    m = np.zeros((*np.shape(angle), 3, 3))
-    m[..., 1, 1] = 1.0
-    m[..., 0, 0], m[..., 0, 2], m[..., 2, 0], m[..., 2, 2] = c, s, -s, c
-    return m
-
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Cross product over the last axis (numpy's own is several times slower on small arrays)."""
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
-
-
-def _mv(m: np.ndarray, v: np.ndarray) -> np.ndarray:
-    return (m @ v[..., None])[..., 0]
 
 
 @dataclass
@@ -99,43 +78,117 @@ class LegState:
 
 
 def legs(g: Geometry, q: np.ndarray, qd: np.ndarray | None = None) -> LegState:
-    """Forward kinematics and velocities for q, qd of shape (N, 12), joint order of the robot."""
-    n = q.shape[0]
-    q = q.reshape(n, 4, 3)
-    r1 = rot_x(q[..., 0])
-    r2 = r1 @ rot_y(q[..., 1])
-    r3 = r2 @ rot_y(q[..., 2])
-    o1 = g.haa
-    o2 = o1 + _mv(r1, g.hfe)
-    o3 = o2 + _mv(r2, g.kfe)
-    feet = o3 + _mv(r3, g.foot)
-    coms = np.stack(
-        [
-            o1 + _mv(r1, g.link_com[:, :, 0]),
-            o2 + _mv(r2, g.link_com[:, :, 1]),
-            o3 + _mv(r3, g.link_com[:, :, 2]),
-        ],
-        axis=2,
-    )  # (N, 4, 3 links, 3)
-    total = g.base_mass + g.link_mass.sum(axis=(1, 2))
-    com = (
-        g.base_mass[:, None] * g.base_com + np.einsum("nlk,nlkj->nj", g.link_mass, coms)
-    ) / total[:, None]
-    if qd is None:
-        zeros = np.zeros_like(feet)
-        return LegState(feet, zeros, com, np.zeros_like(com))
-    qd = qd.reshape(n, 4, 3)
-    axes = np.stack([np.broadcast_to(_X, o1.shape), r1[..., :, 1], r2[..., :, 1]], axis=2)
-    origins = np.stack([o1, o2, o3], axis=2)
-    # A point carried by link k moves at sum_{j<=k} w_j x (p - o_j) = S_k x p - T_k, with the
-    # running sums S_k = sum_{j<=k} w_j and T_k = sum_{j<=k} w_j x o_j over the joints above it.
-    spin = axes * qd[..., None]  # joint angular velocities w_j, (N, 4, joint, 3)
-    s_k = np.cumsum(spin, axis=2)
-    t_k = np.cumsum(cross(spin, origins), axis=2)
-    feet_vel = cross(s_k[:, :, 2], feet) - t_k[:, :, 2]
-    link_vel = cross(s_k, coms) - t_k
-    com_vel = np.einsum("nlk,nlkx->nx", g.link_mass, link_vel) / total[:, None]
+    """Forward kinematics and velocities for q, qd of shape (N, 12), joint order of the robot
+    (without qd: velocities zero)."""
+    q = np.ascontiguousarray(q, dtype=float).reshape(-1, 12)
+    qd = np.zeros_like(q) if qd is None else np.ascontiguousarray(qd, dtype=float).reshape(-1, 12)
+    feet, feet_vel, com, com_vel = _legs(
+        g.haa, g.hfe, g.kfe, g.foot, g.link_com, g.link_mass, g.base_com, g.base_mass, q, qd
+    )
     return LegState(feet, feet_vel, com, com_vel)
+
+
+# -- the compiled kernel --------------------------------------------------------------------
+# Every control step of every environment and of the trot controller (its Jacobians: six calls)
+# runs this. As ~45 numpy calls on (N, 4, 3) arrays it cost 180 us at the periodic evaluation's
+# 6 instances and 270 us at a worker's 32, nearly all of it per-call overhead; compiled, 5 and
+# 12 us (BENCHMARKS.md "Training throughput"). Three-vectors are tuples, so nothing is
+# allocated per leg. Each leg: HAA about x, then HFE and KFE about y (the description's axes).
+_inline = numba.njit(cache=True, inline="always")
+
+
+@_inline
+def _add(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+@_inline
+def _sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+@_inline
+def _scale(k, a):
+    return (k * a[0], k * a[1], k * a[2])
+
+
+@_inline
+def _cross3(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@_inline
+def _rot_x(c, s, v):
+    return (v[0], c * v[1] - s * v[2], s * v[1] + c * v[2])
+
+
+@_inline
+def _rot_y(c, s, v):
+    return (c * v[0] + s * v[2], v[1], -s * v[0] + c * v[2])
+
+
+@_inline
+def _vec(a):
+    return (a[0], a[1], a[2])
+
+
+@_inline
+def _hip(trig, v):  # the hip frame's rotation: HAA
+    return _rot_x(trig[0], trig[1], v)
+
+
+@_inline
+def _thigh(trig, v):  # HAA then HFE
+    return _rot_x(trig[0], trig[1], _rot_y(trig[2], trig[3], v))
+
+
+@_inline
+def _shank(trig, v):  # HAA, HFE, KFE
+    return _rot_x(trig[0], trig[1], _rot_y(trig[2], trig[3], _rot_y(trig[4], trig[5], v)))
+
+
+@numba.njit(cache=True)
+def _legs(haa, hfe, kfe, foot, link_com, link_mass, base_com, base_mass, q, qd):
+    n = q.shape[0]
+    feet, feet_vel = np.empty((n, 4, 3)), np.empty((n, 4, 3))
+    com, com_vel = np.empty((n, 3)), np.empty((n, 3))
+    for i in range(n):
+        total = base_mass[i]
+        c = _scale(base_mass[i], _vec(base_com[i]))
+        cv = (0.0, 0.0, 0.0)
+        for leg in range(4):
+            m0, m1, m2 = link_mass[i, leg, 0], link_mass[i, leg, 1], link_mass[i, leg, 2]
+            total += m0 + m1 + m2
+            j = 3 * leg
+            c0, s0 = np.cos(q[i, j]), np.sin(q[i, j])
+            c1, s1 = np.cos(q[i, j + 1]), np.sin(q[i, j + 1])
+            c2, s2 = np.cos(q[i, j + 2]), np.sin(q[i, j + 2])
+            trig = (c0, s0, c1, s1, c2, s2)
+            o1 = _vec(haa[i, leg])  # joint origins
+            o2 = _add(o1, _hip(trig, _vec(hfe[i, leg])))
+            o3 = _add(o2, _thigh(trig, _vec(kfe[i, leg])))
+            f = _add(o3, _shank(trig, _vec(foot[i, leg])))
+            p0 = _add(o1, _hip(trig, _vec(link_com[i, leg, 0])))  # link centres of mass
+            p1 = _add(o2, _thigh(trig, _vec(link_com[i, leg, 1])))
+            p2 = _add(o3, _shank(trig, _vec(link_com[i, leg, 2])))
+            c = _add(c, _add(_scale(m0, p0), _add(_scale(m1, p1), _scale(m2, p2))))
+            # A point carried by link k moves at S_k x p - T_k, with the running sums
+            # S_k = sum_{j<=k} w_j and T_k = sum_{j<=k} w_j x o_j over the joints above it; the
+            # HFE and KFE axes are both the hip frame's y axis
+            y = (0.0, c0, s0)
+            w0, w1, w2 = (qd[i, j], 0.0, 0.0), _scale(qd[i, j + 1], y), _scale(qd[i, j + 2], y)
+            s_a, t_a = w0, _cross3(w0, o1)
+            s_b, t_b = _add(s_a, w1), _add(t_a, _cross3(w1, o2))
+            s_c, t_c = _add(s_b, w2), _add(t_b, _cross3(w2, o3))
+            fv = _sub(_cross3(s_c, f), t_c)
+            for k in range(3):
+                feet[i, leg, k], feet_vel[i, leg, k] = f[k], fv[k]
+            cv = _add(cv, _scale(m0, _sub(_cross3(s_a, p0), t_a)))
+            cv = _add(cv, _scale(m1, _sub(_cross3(s_b, p1), t_b)))
+            cv = _add(cv, _scale(m2, _sub(_cross3(s_c, p2), t_c)))
+        for k in range(3):
+            com[i, k], com_vel[i, k] = c[k] / total, cv[k] / total
+    return feet, feet_vel, com, com_vel
 
 
 def foot_jacobians(g: Geometry, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:

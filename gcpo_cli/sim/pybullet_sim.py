@@ -132,7 +132,7 @@ class PyBulletSim:
     def step(self, torques: np.ndarray) -> SimState:
         # Each world is stepped and read back at once, while its data is still in cache.
         pushing = self._push_left > 0
-        rows, foot_force = [], np.zeros((self.num_envs, 4))
+        rows = []
         per_env = torques.tolist()  # PyBullet reads Python lists several times faster than rows
         for i, c in enumerate(self._clients):
             b = self._bodies[i]
@@ -145,29 +145,29 @@ class PyBulletSim:
                     b, -1, self._push_force[i], pos, pybullet.WORLD_FRAME, physicsClientId=c
                 )
             pybullet.stepSimulation(physicsClientId=c)
-            rows.append(self._query(i, foot_force[i]))
+            rows.append(self._query(i))
         self._push_left = np.where(pushing, self._push_left - self._dt, self._push_left)
-        return self._state(rows, foot_force, None)
+        return self._state(rows, None)
 
     def read(self, env_ids: np.ndarray | None = None) -> SimState:
         ids = np.arange(self.num_envs) if env_ids is None else np.asarray(env_ids)
-        foot_force = np.zeros((len(ids), 4))
-        rows = [self._query(i, foot_force[k]) for k, i in enumerate(ids)]
-        return self._state(rows, foot_force, env_ids)
+        return self._state([self._query(i) for i in ids], env_ids)
 
-    def _query(self, i: int, foot_force: np.ndarray) -> tuple:
-        """Base pose and twist, joint states (one flat tuple) and the feet's contact forces:
-        all that is asked of the engine (the rest: :func:`state_from_base`)."""
+    def _query(self, i: int) -> tuple:
+        """Base pose and twist, joint states and the feet's normal contact forces, as one flat
+        tuple: all that is asked of the engine (the rest: :func:`state_from_base`). Plain
+        Python floats until the batch becomes one array: numpy scalar updates cost more."""
         c, b = self._clients[i], self._bodies[i]
         pos, orn = pybullet.getBasePositionAndOrientation(b, physicsClientId=c)
         lin, ang = pybullet.getBaseVelocity(b, physicsClientId=c)
         q, qd, _, _ = zip(*pybullet.getJointStates(b, _JOINT_LINKS, physicsClientId=c), strict=True)
+        force = [0.0, 0.0, 0.0, 0.0]
         for cp in pybullet.getContactPoints(b, self._ground[i], physicsClientId=c):
             if cp[3] % 4 == 3:  # a foot link
-                foot_force[cp[3] // 4] += cp[9]
-        return pos + orn + lin + ang + q + qd
+                force[cp[3] // 4] += cp[9]
+        return pos + orn + lin + ang + q + qd + tuple(force)
 
-    def _state(self, rows: list[tuple], foot_force: np.ndarray, env_ids) -> SimState:
+    def _state(self, rows: list[tuple], env_ids) -> SimState:
         ids = np.arange(self.num_envs) if env_ids is None else np.asarray(env_ids)
         flat = np.array(rows)
         com_base, quat_com, v_com_base, w = (
@@ -176,7 +176,7 @@ class PyBulletSim:
             flat[:, 7:10],
             flat[:, 10:13],
         )
-        q, qd = flat[:, 13:25], flat[:, 25:37]
+        q, qd, foot_force = flat[:, 13:25], flat[:, 25:37], flat[:, 37:41]
         base_quat = np.einsum("nij,nj->ni", self._to_link_quat[ids], quat_com)
         rot = quat_to_matrix(base_quat)
         offset = np.einsum("nij,nj->ni", rot, self._base_inertial[ids])

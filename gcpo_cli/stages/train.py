@@ -34,7 +34,12 @@ from gcpo_cli.reference.dataset import load_dataset
 from gcpo_cli.rl.algorithm import AlgParams, plan
 from gcpo_cli.rl.build import make_trainer, policy_arch, validate_algo
 from gcpo_cli.rl.checkpoint import export, load_checkpoint, save_checkpoint
-from gcpo_cli.rl.evaluation import EvalParams, PeriodicEvaluation
+from gcpo_cli.rl.evaluation import (
+    BackgroundEvaluation,
+    EvalParams,
+    PeriodicEvaluation,
+    make_evaluation,
+)
 from gcpo_cli.rl.finite import NonFinite
 from gcpo_cli.rl.runner import Runner
 from gcpo_cli.rl.tensorboard import TensorBoardLog, require_tensorboard
@@ -73,6 +78,7 @@ def _logger(cfg: DictConfig) -> str:
 def eval_params(cfg: DictConfig) -> EvalParams:
     e = OmegaConf.to_container(cfg.train.eval, resolve=True)
     e["commands"] = tuple(tuple(float(x) for x in c) for c in e["commands"])
+    e.setdefault("background", False)  # a run saved before the key existed resumes as it ran
     return from_group(EvalParams, e, "train.eval")
 
 
@@ -85,7 +91,8 @@ def validate(cfg: DictConfig) -> None:
     t = cfg.train
     require_batch(t, "train")
     require(isinstance(t.n_steps, int) and t.n_steps >= 1, "train.n_steps", t.n_steps, ">= 1")
-    require(t.torch_threads >= 1, "train.torch_threads", t.torch_threads, "an integer >= 1")
+    for key in ("torch_threads", "update_threads"):
+        require(t[key] >= 1, f"train.{key}", t[key], "an integer >= 1")
     require(
         isinstance(t.checkpoint_every, int) and t.checkpoint_every >= 1,
         "train.checkpoint_every",
@@ -113,7 +120,7 @@ def run(cfg: DictConfig) -> None:
     t = cfg.train
     save_config(cfg, out)
     env = make_vector_env(int(t.num_envs), env_cfg, workers=int(t.workers))
-    trainer = make_trainer(cfg, env, env_cfg, int(t.n_steps))
+    trainer = make_trainer(cfg, env, env_cfg, int(t.n_steps), int(t.update_threads))
     rows: list[dict] = []
     if cfg.resume is not None:
         previous = Path(str(cfg.resume))
@@ -137,7 +144,7 @@ def run(cfg: DictConfig) -> None:
         save_checkpoint(ckpt / name, state, arch, plain, info)
 
     params = eval_params(cfg)
-    evaluation = PeriodicEvaluation(plain, params) if params.every > 0 else None
+    evaluation = make_evaluation(plain, params) if params.every > 0 else None
     wall = rows[-1]["wall_s"] if rows else 0.0
     runner = Runner(
         trainer,
@@ -169,15 +176,23 @@ def run(cfg: DictConfig) -> None:
             )
 
             def report(row: dict) -> None:
-                if board is not None:
-                    board(row)
+                if board is not None:  # the evaluation's figures: evaluated()
+                    board({k: v for k, v in row.items() if not k.startswith("eval_")})
                 live = _live(row)
                 progress.update(bar, advance=1, live=live)
                 if not tty:
                     where = f"[{row['plan_index'] + 1}/{len(steps)}]"
                     print(f"{where} {row['kind']:7s} {live}", flush=True)
 
-            runner.learn(report)
+            def evaluated(figures: dict) -> None:
+                if board is not None:
+                    board(figures)
+                text = _eval_text(figures)
+                progress.update(bar, live=text)
+                if not tty:
+                    print(f"[{figures['plan_index'] + 1}/{len(steps)}] eval    {text}", flush=True)
+
+            runner.learn(report, evaluated)
     except KeyboardInterrupt:
         _close(env, evaluation, board)
         print(f"gcpo: interrupted; saved {ckpt / 'last.pt'} (resume={out})", file=sys.stderr)
@@ -223,7 +238,11 @@ def _summary(cfg: DictConfig, runner: Runner, plan_steps: int, ckpt: Path, files
     }
 
 
-def _close(env, evaluation: PeriodicEvaluation | None, board: TensorBoardLog | None) -> None:
+def _close(
+    env,
+    evaluation: PeriodicEvaluation | BackgroundEvaluation | None,
+    board: TensorBoardLog | None,
+) -> None:
     env.close()
     if evaluation is not None:
         evaluation.close()
@@ -241,8 +260,11 @@ def _live(row: dict) -> str:
         f"kl {row['approx_kl']:.4f}  term {row['terminations']:.0f}  "
         f"{row['steps_per_s']:.0f} steps/s"
     )
-    if "eval_rms_forward_max" in row:
-        text += (
-            f"  eval: worst rms {row['eval_rms_forward_max']:.3f}, falls {row['eval_falls']:.0f}"
-        )
     return text
+
+
+def _eval_text(figures: dict) -> str:
+    return (
+        f"eval of step {figures['plan_index'] + 1}: worst forward rms "
+        f"{figures['eval_rms_forward_max']:.3f}, falls {figures['eval_falls']:.0f}"
+    )
