@@ -2,8 +2,8 @@
 the feet's Jacobians.
 
 Every quantity is in the base frame and relative to the base (add the base pose and twist for
-world values). Batched over instances and legs at once, so reading a robot's feet and centre of
-mass costs a few array operations per batch instead of a simulator query per instance.
+world values). One compiled call per batch (numba, :func:`_legs`) instead of a simulator query
+per instance.
 """
 
 from __future__ import annotations
