@@ -75,6 +75,11 @@ def _logger(cfg: DictConfig) -> str:
     return str(cfg.train.get("logger", "csv"))
 
 
+def _update_threads(cfg: DictConfig) -> int:
+    """``train.update_threads``; a run saved before the key existed resumes on one, as it ran."""
+    return int(cfg.train.get("update_threads", 1))
+
+
 def eval_params(cfg: DictConfig) -> EvalParams:
     e = OmegaConf.to_container(cfg.train.eval, resolve=True)
     e["commands"] = tuple(tuple(float(x) for x in c) for c in e["commands"])
@@ -91,8 +96,9 @@ def validate(cfg: DictConfig) -> None:
     t = cfg.train
     require_batch(t, "train")
     require(isinstance(t.n_steps, int) and t.n_steps >= 1, "train.n_steps", t.n_steps, ">= 1")
-    for key in ("torch_threads", "update_threads"):
-        require(t[key] >= 1, f"train.{key}", t[key], "an integer >= 1")
+    require(t.torch_threads >= 1, "train.torch_threads", t.torch_threads, "an integer >= 1")
+    threads = _update_threads(cfg)
+    require(threads >= 1, "train.update_threads", threads, "an integer >= 1")
     require(
         isinstance(t.checkpoint_every, int) and t.checkpoint_every >= 1,
         "train.checkpoint_every",
@@ -120,7 +126,7 @@ def run(cfg: DictConfig) -> None:
     t = cfg.train
     save_config(cfg, out)
     env = make_vector_env(int(t.num_envs), env_cfg, workers=int(t.workers))
-    trainer = make_trainer(cfg, env, env_cfg, int(t.n_steps), int(t.update_threads))
+    trainer = make_trainer(cfg, env, env_cfg, int(t.n_steps), _update_threads(cfg))
     rows: list[dict] = []
     if cfg.resume is not None:
         previous = Path(str(cfg.resume))
