@@ -97,6 +97,7 @@ def test_train_smoke_runs_all_phases_and_exports(workdir):
         "train.export=true",
         "train.eval.keep=2",
         "train.logger=tensorboard",
+        "train.eval.background=true",  # the default path (debug=smoke evaluates in process)
         "seed=5",
         cwd=workdir,
     )

@@ -27,7 +27,9 @@ train:
   workers: 1
   n_steps: 32
   checkpoint_every: 2
-  eval: {every: 2, seconds: 0.3, settle_s: 0.1, envs_per_command: 1}
+  # in this process: a background evaluation's child (its imports, its environment) costs more
+  # than these tiny evaluations (tests/test_pipeline.py's smoke run keeps the default path)
+  eval: {every: 2, seconds: 0.3, settle_s: 0.1, envs_per_command: 1, background: false}
 algo:
   ppo: {epochs: 2, minibatches: 2}
   schedule:                # guided, guided, guided + 1 aCPPO, aCPPO x2, 1 hCPPO
