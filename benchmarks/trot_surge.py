@@ -30,7 +30,7 @@ def surge(
     overrides: list[str], controller: str, speed: float, envs: int, seconds: float, settle: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float]:
     """Per-step forward error, gait phase and two-feet flags (steps, envs) after ``settle`` s,
-    the control step and the gait period."""
+    the control step and the gait period at that speed (fast.period may schedule it)."""
     cfg = env_config(overrides=overrides)
     params = TrotParams.from_config(group_option("controller", controller, stage="gen_reference"))
     env = make_vector_env(envs, cfg)
@@ -48,7 +48,8 @@ def surge(
             trot.reset(np.flatnonzero(term | trunc))
             env.set_command(commands)
     env.close()
-    return np.array(error), np.array(phase), np.array(feet), cfg.control_dt, params.period
+    period = float(params.scheduled(np.array([speed]))["period"][0, 0])
+    return np.array(error), np.array(phase), np.array(feet), cfg.control_dt, period
 
 
 def split(error: np.ndarray, dt: float, period: float) -> dict[str, float]:
@@ -90,13 +91,16 @@ def main() -> None:
         error, phase, feet, dt, period = surge(
             overrides, args.controller, speed, args.envs, args.seconds, args.settle
         )
-        rows[f"{speed:g}"] = {**split(error, dt, period), "two_feet_pct": 100 * float(feet.mean())}
+        rows[f"{speed:g}"] = {
+            **split(error, dt, period),
+            "two_feet_pct": 100 * float(feet.mean()),
+            "period_s": period,
+        }
         profiles[speed] = cycle_profile(error, phase)
     line = {
         "benchmark": "trot_surge",
         "controller": args.controller,
         "actuator": drives[0].split("=")[1],
-        "period_s": period,
         "m_per_s": {k: {n: round(v, 4) for n, v in r.items()} for k, r in rows.items()},
         "machine": f"{platform.machine()} {os.cpu_count()} cores, {platform.python_version()}",
     }

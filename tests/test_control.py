@@ -220,3 +220,27 @@ def test_the_trot_and_the_drives_are_tuned_for_the_default_gravity(default_cfg):
     from gcpo_cli.robot.description import TUNED_GRAVITY
 
     assert default_cfg.gravity == TUNED_GRAVITY
+
+
+def test_a_scheduled_period_quickens_the_step_at_speed():
+    """fast.period (controller=trot_omni_quick): the gait clock runs at 1 / period, the period
+    blended on the ramped forward speed like the other scheduled gains; trot_omni's stays 0.5 s."""
+    from gcpo_cli.control.trot import TrotController
+
+    env = make_batch(1, ("task.max_episode_steps=5000",), autoreset=False)
+    obs, _ = env.reset(seed=0, options={"command": np.array([[0.8, 0.0, 0.0]])})
+    env.close()
+    dt = env.cfg.control_dt
+    rates = {}
+    for option in ("trot_omni", "trot_omni_quick"):
+        trot = TrotController(env.cfg.robot, 1, dt, env.cfg.kp, trot_params(option))
+        rate = []
+        for _ in range(int(2.0 / dt)):  # the reference ramps 0 -> 0.8 m/s at 0.5 m/s^2
+            before = trot.phase.copy()
+            trot.act(obs)
+            rate.append(float((trot.phase - before)[0] % 1.0) / dt)
+        assert trot.v_ref[0, 0] > trot.p.fast_speed
+        rates[option] = np.array(rate)
+    np.testing.assert_allclose(rates["trot_omni"][5:], 1 / 0.5)
+    np.testing.assert_allclose(rates["trot_omni_quick"][5:100], 1 / 0.5)  # below slow_speed
+    np.testing.assert_allclose(rates["trot_omni_quick"][-10:], 1 / 0.4)

@@ -203,7 +203,8 @@ class TrotController:
             starting = stepping & self.still
             self.phase[starting] = self._start_phase(self.phase[starting])
             self.still = ~stepping
-        self.phase = np.where(stepping, (self.phase + dt / p.period) % 1.0, self.phase)
+        period = g["period"]  # (N, 1): scheduled too, a quicker step at speed (fast.period)
+        self.phase = np.where(stepping, (self.phase + dt / period[:, 0]) % 1.0, self.phase)
         psi = self.leg_phase()
         stance = psi < p.duty
         lifted = self.stance & ~stance
@@ -217,17 +218,19 @@ class TrotController:
         drift[~stepping] = 0.0  # standing still: the feet stay where they are
         moved = self.feet[..., :2] - drift[:, None, :] * dt
         moved = _yaw_step(moved, -yaw_rate * dt)
-        t_stance = p.period * p.duty
+        t_stance = period * p.duty
         # swing feet: towards the Raibert touchdown point
-        touchdown = _yaw_step(self.nominal_xy[None].repeat(len(obs), 0), yaw_rate * t_stance / 2)
+        touchdown = _yaw_step(
+            self.nominal_xy[None].repeat(len(obs), 0), yaw_rate * t_stance[:, 0] / 2
+        )
         touchdown = touchdown + (v * t_stance / 2 + g["raibert_gain"] * (v - v_cmd))[:, None, :]
         if p.centring_gain > 0:
             actual = legs(self.geometry, obs[:, _S["joint_position"]]).feet[..., :2]
             drift_y = (actual[..., 1] - self.nominal_xy[:, 1]).mean(axis=1)  # whole pattern
             touchdown[..., 1] -= p.centring_gain * drift_y[:, None]
         s = np.clip((psi - p.duty) / (1.0 - p.duty), 0.0, 1.0)
-        t_swing = p.period * (1.0 - p.duty)
-        ground = -drift[:, None, :] * t_swing
+        t_swing = period * (1.0 - p.duty)
+        ground = -drift[:, None, :] * t_swing[:, :, None]
 
         landing = None  # late-swing lift per leg: the hips' fall speed (heave and pitch rate),
         if np.any(g["landing_gain"]):  # for a falling body brings the ground up to a swing foot

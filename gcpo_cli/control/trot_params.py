@@ -102,6 +102,7 @@ SWING_PROFILES = {
 }
 
 SCHEDULED = (
+    "period",
     "stance_gain",
     "raibert_gain",
     "velocity_integral",
