@@ -1,7 +1,7 @@
 """Learning benchmark (slow, not CI): gcpo, cppo, ppo and rsl_rl's PPO at one budget.
 
-Every learner gets the same seed, the same environments (``--experiment``, default ``walk``:
-forward commands 0-0.8 m/s changed every 2.5 s; ``walk_omni``: sideways and turning ones too;
+Every learner gets the same seed, the same environments (``--experiment``, default ``walk_omni``:
+forward commands 0-0.8 m/s, sideways and turning ones, changed every 2.5 s; ``walk``: forward only;
 the actuator network, the paper's randomisation) and the same
 budget of environment steps in all (``--budget``, default 2 M). GCPO's teacher steps count: the
 DART reference data (``gcpo gen-reference`` on the same network) is paid out of its budget, so its
@@ -15,7 +15,7 @@ policy is chosen among the best ``train.eval.keep`` periodic evaluations' checkp
 (``experiment=walk``: 4) by the same scenario under another seed (1000 + ``--seed``): fewest
 falls, then the lowest worst settled forward RMS; without kept checkpoints, ``best.pt``.
 ``--teacher`` names the controller option (``conf/controller``) that records the reference data
-and is the baseline (default ``trot_omni``, the shipped policy's teacher). Writes
+and is the baseline (default ``trot_omni_quick``, the shipped policy's teacher). Writes
 ``<out>/learning.png``, ``<out>/results.json`` and ``<out>/results.md``; prints one JSON line.
 """
 
@@ -195,11 +195,13 @@ def main() -> None:
     )
     parser.add_argument(
         "--teacher",
-        default="trot_omni",
+        default="trot_omni_quick",
         help="the controller option of the reference data and baseline",
     )
     parser.add_argument(
-        "--experiment", default="walk", help="the train experiment (walk, or walk_omni: + turns)"
+        "--experiment",
+        default="walk_omni",
+        help="the train experiment (walk_omni, or walk: forward commands only)",
     )
     args = parser.parse_args()
     commit = code_commit()  # before the runs: the tree they ran on
