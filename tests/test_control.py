@@ -235,7 +235,7 @@ def test_a_scheduled_period_quickens_the_step_at_speed():
     for option in ("trot_omni", "trot_omni_quick"):
         trot = TrotController(env.cfg.robot, 1, dt, env.cfg.kp, trot_params(option))
         rate = []
-        for _ in range(int(2.0 / dt)):  # the reference ramps 0 -> 0.8 m/s at 0.5 m/s^2
+        for _ in range(int(2.0 / dt)):  # the reference ramps to 0.8 m/s (1.25, then 0.5 m/s^2)
             before = trot.phase.copy()
             trot.act(obs)
             rate.append(float((trot.phase - before)[0] % 1.0) / dt)

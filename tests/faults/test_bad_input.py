@@ -202,7 +202,8 @@ CASES = {
     # render and the training logger
     "render: unknown agent": (
         ("render", "debug=smoke", "actuator=pd", "render.agents=[walker]"),
-        "config key 'render.agents' = 'walker': expected one of ['policy', 'trot', 'trot_omni']",
+        "config key 'render.agents' = 'walker': expected one of "
+        "['policy', 'trot', 'trot_omni', 'trot_omni_quick']",
     ),
     "render: the policy without a checkpoint": (
         ("render", "debug=smoke", "actuator=pd"),
