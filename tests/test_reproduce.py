@@ -60,6 +60,9 @@ def test_every_experiment_plans_and_shares_its_training_runs(tmp_path):
     assert len(gcpo_runs) == 1  # the same config in three experiments: one run directory
     nets = {r.run_dir for steps in runs.values() for r in steps if r.stage == "fit-actuator"}
     assert len(nets) == 1  # every experiment fits the same network
+    # and records the same teacher's data: gcpo's digest sees only a pending path to it here
+    data = {r.run_dir for steps in runs.values() for r in steps if r.stage == "gen-reference"}
+    assert len(data) == 1
     assert not (tmp_path / "store").exists()  # a dry run runs nothing
 
 

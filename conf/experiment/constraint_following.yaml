@@ -14,7 +14,8 @@ reproduce:
   minutes: 40                # from scratch (its steps as measured); 5.6 min measured after guidance_ablation
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
-    reference: [gen-reference, gen_reference.name=auto, "actuator.path={actuator:weights}"]
+    reference: [gen-reference, gen_reference.name=auto, controller=trot_omni_quick,
+                "actuator.path={actuator:weights}"]
     gcpo: [train, experiment=guidance_ablation, algo=gcpo, "actuator.path={actuator:weights}",
            "train.reference={reference:dataset}"]
     ppo: [train, experiment=guidance_ablation, algo=ppo, "actuator.path={actuator:weights}",

@@ -12,7 +12,8 @@ reproduce:
   minutes: 40                # from scratch (its steps as measured); 14.1 min measured after guidance_ablation
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
-    reference: [gen-reference, gen_reference.name=auto, "actuator.path={actuator:weights}"]
+    reference: [gen-reference, gen_reference.name=auto, controller=trot_omni_quick,
+                "actuator.path={actuator:weights}"]
     gcpo: [train, experiment=guidance_ablation, algo=gcpo, "actuator.path={actuator:weights}",
            "train.reference={reference:dataset}"]
     evaluate: [evaluate, experiment=robustness, "checkpoint={gcpo}/checkpoints/best.pt",
