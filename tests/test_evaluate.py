@@ -152,6 +152,17 @@ def test_combined_table_sets_policy_trot_and_paper_side_by_side(smoke_all):
     assert "gcpo evaluate" in stdout
 
 
+def test_scenario_tables_print_their_headers_on_one_line_in_80_columns(smoke_all):
+    """Captured output is 80 columns wide (not a terminal): every per-scenario table keeps its
+    header unfolded, the tracking figures and the κ rates in two tables."""
+    _, stdout = smoke_all
+    lines = stdout.splitlines()
+    tracking = ("command", "falls", "fwd", "lat", "yaw", "feet %", "Σ|τ|")
+    kappa = ("q̇", "q̈", "foot", "ZMP", "contacts", "legs≥")
+    assert any(all(w in line for w in tracking) for line in lines), stdout[:2000]
+    assert any(all(w in line for w in kappa) for line in lines), stdout[:2000]
+
+
 def test_control_rate_queries_the_agent_every_kth_step_and_holds_its_action():
     from gcpo_cli.env.commands import Segment
     from gcpo_cli.evaluate.runner import run_batch

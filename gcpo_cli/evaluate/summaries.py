@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pandas as pd
+from rich import box
 from rich.table import Table
 
 from gcpo_cli.env.settings import KAPPA_NAMES
@@ -174,6 +175,17 @@ def rich_table(frame: pd.DataFrame, title: str, caption: str | None = None) -> T
     for col in frame.columns:
         text = col in ("scenario", "title", "metric", "variant", "command")
         table.add_column(str(col), justify="left" if text else "right", overflow="fold")
+    for _, row in frame.iterrows():
+        table.add_row(*(fmt(v) for v in row.tolist()))
+    return table
+
+
+def narrow_table(frame: pd.DataFrame, title: str, caption: str | None = None) -> Table:
+    """``frame`` (values formatted already) without vertical rules or edge padding: the
+    per-scenario tables of ``evaluate`` fit 80 columns this way."""
+    table = Table(title=title, caption=caption, box=box.SIMPLE_HEAD, pad_edge=False)
+    for col in frame.columns:
+        table.add_column(str(col), justify="left" if col == "variant" else "right")
     for _, row in frame.iterrows():
         table.add_row(*(fmt(v) for v in row.tolist()))
     return table

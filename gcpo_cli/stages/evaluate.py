@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig, OmegaConf
-from rich.console import Console
+from rich.console import Console, Group
 from rich.progress import Progress
 
 from gcpo_cli.control.trot import TrotParams
@@ -291,39 +291,50 @@ def _run_scenario(
 def _scenario_table(
     scenario: sc.Scenario, agent: str, where: Path, env: EnvConfig, hooks: list[extras.Extra]
 ):
-    """Per variant and segment, the figures a person checks first (all of them: summary.csv);
-    the κ columns are % of counted steps, each term's limit in the caption. A hook's own table
-    replaces it."""
+    """Per variant and segment, the figures a person checks first (all of them: summary.csv),
+    as two tables narrow enough for an 80-column terminal or a log file: tracking, then the κ
+    violation rates (% of counted steps, each term's limit in the caption). The variant column
+    is left out where a scenario has only one. A hook's own table replaces both."""
     for hook in hooks:
         own = hook.table(where, agent, scenario)
         if own is not None:
             return own
     frame = pd.read_csv(where / "summary.csv")
+    rows = pd.DataFrame({"variant": frame["label"]} if frame["label"].nunique() > 1 else {})
+    rows["command"] = [
+        ",".join(f"{c:g}" for c in row)
+        for row in frame[["command_forward", "command_lateral", "command_yaw_rate"]].values
+    ]
+    tracking = rows.assign(
+        falls=frame["falls"],
+        fwd=_fixed(frame["rms_forward"], 3),
+        lat=_fixed(frame["rms_lateral"], 3),
+        yaw=_fixed(frame["rms_yaw_rate"], 3),
+        **{"feet %": _fixed(frame["two_feet_pct"], 1)},
+        **{"Σ|τ|": _fixed(frame["summed_torque_mean_nm"], 0)},
+    )
     short = {"joint_speed": "q̇", "joint_acceleration": "q̈", "foot_region": "foot"}
     short |= {"zmp": "ZMP", "foot_contacts": "contacts"}
-    view = pd.DataFrame(
-        {
-            "variant": frame["label"],
-            "command": [
-                ",".join(f"{c:g}" for c in row)
-                for row in frame[["command_forward", "command_lateral", "command_yaw_rate"]].values
-            ],
-            "falls": frame["falls"],
-            "upright": frame["survived"].astype(str) + "/" + frame["episodes"].astype(str),
-            "RMS fwd": frame["rms_forward"].map("{:.3f}".format),
-            "RMS lat": frame["rms_lateral"].map("{:.3f}".format),
-            "RMS yaw": frame["rms_yaw_rate"].map("{:.3f}".format),
-            "legs≥": frame["min_stance_legs"],
-            **{
-                f"κ {short[n]} %": frame[f"violation_pct_{n}"].map("{:.2f}".format)
-                for n in KAPPA_NAMES
-            },
-            "Σ|τ| Nm": frame["summed_torque_mean_nm"].map("{:.0f}".format),
-        }
+    kappa = rows.assign(
+        **{short[n]: _fixed(frame[f"violation_pct_{n}"], 2) for n in KAPPA_NAMES},
+        **{"legs≥": frame["min_stance_legs"]},
     )
-    return summaries.rich_table(
-        view, f"{agent}: {scenario.title}", caption=violation_caption(env.constraints)
+    return Group(
+        summaries.narrow_table(
+            tracking,
+            f"{agent}: {scenario.title}",
+            "RMS over each segment (m/s, rad/s); feet %: steps with >= 2 feet down; "
+            "Σ|τ|: mean summed torque (N m)",
+        ),
+        summaries.narrow_table(
+            kappa, f"{agent}: {scenario.title}, κ violations", violation_caption(env.constraints)
+        ),
     )
+
+
+def _fixed(values: pd.Series, digits: int) -> pd.Series:
+    """Fixed decimals, "-" where a segment has no value (e.g. no counted step)."""
+    return values.map(lambda v: "-" if pd.isna(v) else f"{v:.{digits}f}")
 
 
 def violation_caption(c) -> str:
