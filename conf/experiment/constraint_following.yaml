@@ -11,7 +11,8 @@ reproduce:
   about: >-
     Hard-limit violation rates and joint velocity/acceleration KDEs of the final GCPO and PPO
     policies of guidance_ablation over 5 min each (paper: 0.00119/0.00178 % vs 1.1710/1.2511 %).
-  minutes: 40                # from scratch (its steps as measured); 5.6 min measured after guidance_ablation
+  minutes: 50                # from scratch, an estimate (guidance_ablation's fit, data, gcpo and ppo
+                             # steps, then 2 x 2-4 min of evaluation)
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
     reference: [gen-reference, gen_reference.name=auto, controller=trot_omni_quick,

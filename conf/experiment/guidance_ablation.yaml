@@ -19,8 +19,9 @@ reproduce:
     GCPO vs CPPO vs PPO on forward velocity tracking, 2 M environment steps each in all (gcpo's
     teacher included); environment steps until a deterministic evaluation tracks every command
     within the threshold without a fall (paper: 470 M vs 1.6 B samples).
-  minutes: 35                # the sum of its steps as measured in the learning benchmark (fit 6,
-                             # data 2, gcpo 11, cppo 7.5, ppo 7 min), not timed end to end
+  minutes: 60                # an estimate, not timed end to end: fit 6, data 2.4, gcpo 17.6 min
+                             # alone (learning benchmark, walk_omni); cppo and ppo were timed on
+                             # walk_omni only with the cores shared (34-38 min), ~15 min alone each
   threshold: 0.15            # worst settled forward RMS [m/s] over 0.25/0.5/0.8 m/s, no fall
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]

@@ -9,7 +9,8 @@ reproduce:
   about: >-
     evaluate scenario=all for the GCPO policy of guidance_ablation (best.pt) beside the trot
     controller (paper: 17.5 ms delay RMS 0.1736 m/s, weak actuator, 1 g, pushes, +10 % payload).
-  minutes: 40                # from scratch (its steps as measured); 14.1 min measured after guidance_ablation
+  minutes: 40                # from scratch, an estimate (fit, data and gcpo as guidance_ablation's,
+                             # then 11 min of evaluation measured with the cores shared)
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
     reference: [gen-reference, gen_reference.name=auto, controller=trot_omni_quick,
