@@ -8,11 +8,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from gcpo_cli.env.factory import env_config
 from gcpo_cli.env.layout import obs_names
 from gcpo_cli.errors import GcpoError
+from gcpo_cli.hydra_app import resolved
+from gcpo_cli.hydra_configs import compose
 from gcpo_cli.reference.dataset import ACTION_COLUMNS, EXECUTED_COLUMNS, columns, load_dataset
 from gcpo_cli.robot import JOINT_NAMES
-from gcpo_cli.stages.gen_reference import ActionNoise, NoiseInjector
+from gcpo_cli.stages.gen_reference import ActionNoise, NoiseInjector, schedule
 from tests.conftest import configured, trot_batch
 from tests.test_cli import gcpo, run_dirs
 
@@ -25,6 +28,19 @@ def test_trot_at_half_a_metre_per_second_moves_forward():
         assert obs[0, 0] > 0.35  # the base stays up
     assert env.state.base_pos[0, 0] > 1.0
     env.close()
+
+
+@pytest.mark.parametrize(("task", "most_axes"), [("walk_omni", 1), ("velocity", 3)])
+def test_random_segments_draw_commands_as_training_does(task, most_axes):
+    """``task.command_axes=one`` (walk_omni) gives one axis per random segment, as in training;
+    the default draws every axis at once."""
+    overrides = [f"task={task}", "actuator=sea", "gen_reference.random_segments=12"]
+    cfg = compose("gen_reference", overrides)
+    env = env_config(resolved(cfg))
+    fixed = len(cfg.gen_reference.schedule)
+    drawn = schedule(cfg, env, np.random.default_rng(0))[fixed:]
+    axes = [int(np.count_nonzero(s.command)) for s in drawn]
+    assert len(drawn) == 12 and max(axes) == most_axes, axes
 
 
 def action_noise(**changes) -> ActionNoise:

@@ -31,6 +31,8 @@ from gcpo_cli.control.trot import TrotController, TrotParams
 from gcpo_cli.env.commands import Segment, parse_schedule
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names, obs_slices
+from gcpo_cli.env.randomize import draw_command
+from gcpo_cli.env.settings import EnvConfig
 from gcpo_cli.env.violations import kappa_rates
 from gcpo_cli.errors import require
 from gcpo_cli.hydra_app import require_batch, resolved
@@ -102,18 +104,17 @@ class NoiseInjector:
         return action + self.noise
 
 
-def schedule(cfg: DictConfig, dt: float, rng: np.random.Generator) -> list[Segment]:
-    """The configured segments, then ``random_segments`` drawn from the task's command ranges."""
+def schedule(cfg: DictConfig, env: EnvConfig, rng: np.random.Generator) -> list[Segment]:
+    """The configured segments, then ``random_segments`` drawn as training draws its commands
+    (the task's ranges; with ``task.command_axes=one`` one axis at a time)."""
     g = cfg.gen_reference
+    dt = env.control_dt
     out = parse_schedule(g.schedule, "gen_reference.schedule", dt, g.restart_each_segment)
     if out:  # every environment starts from a fresh stance
         out[0] = dataclasses.replace(out[0], restart=True)
-    task = cfg.task.command
-    low = np.array([task.forward[0], task.lateral[0], task.yaw_rate[0]])
-    high = np.array([task.forward[1], task.lateral[1], task.yaw_rate[1]])
     for _ in range(g.random_segments):
         steps = int(round(g.random_duration_s / dt))
-        out.append(Segment(rng.uniform(low, high), steps, bool(g.restart_each_segment)))
+        out.append(Segment(draw_command(env, rng), steps, bool(g.restart_each_segment)))
     require(len(out) > 0, "gen_reference.schedule", [], "at least one segment")
     return out
 
@@ -140,7 +141,7 @@ def validate(cfg: DictConfig) -> None:
         g.name,
         "letters, digits, '-' and '_' (it names the file)",
     )
-    schedule(cfg, env.control_dt, np.random.default_rng(0))
+    schedule(cfg, env, np.random.default_rng(0))
     TrotParams.from_config(cfg.controller)
     _action_noise(cfg)
 
@@ -151,7 +152,7 @@ def run(cfg: DictConfig) -> None:
     plain = resolved(cfg)
     env_cfg = env_config(plain)
     dt = env_cfg.control_dt
-    segments = schedule(cfg, dt, np.random.default_rng(cfg.seed))
+    segments = schedule(cfg, env_cfg, np.random.default_rng(cfg.seed))
     # episodes never hit the time limit inside the schedule, whose commands are not resampled
     steps = sum(s.steps for s in segments) + 1
     plain["task"]["max_episode_steps"], plain["task"]["resample_s"] = steps, None  # the sidecar's
