@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 
@@ -9,13 +11,17 @@ import gcpo_cli
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.protocol import FINAL, INFO, STEP, reward_term_names
 
+NET = str(Path(gcpo_cli.__file__).parents[1] / "pretrained" / "anydrive.pt")  # shipped, in git
 
-def _rollout(num_envs: int, workers: int, seed: int, steps: int = 120) -> np.ndarray:
+
+def _rollout(
+    num_envs: int, workers: int, seed: int, steps: int = 120, extra: tuple[str, ...] = ()
+) -> np.ndarray:
     env = gym.make_vec(
         gcpo_cli.ENV_ID,
         num_envs=num_envs,
         workers=workers,
-        overrides=["randomization=paper", "task.max_episode_steps=50"],
+        overrides=["randomization=paper", "task.max_episode_steps=50", *extra],
     )
     obs, _ = env.reset(seed=seed)
     rng = np.random.default_rng(seed)
@@ -39,6 +45,15 @@ def test_same_seed_same_rollout():
 
 def test_worker_processes_give_the_same_rollout():
     np.testing.assert_array_equal(_rollout(3, 1, seed=2), _rollout(3, 2, seed=2))
+
+
+def test_worker_processes_give_the_same_rollout_on_the_actuator_network():
+    """The network's torques for an instance do not depend on how many instances share its
+    process (36 rows in one, 24 and 12 over two): `gcpo train` drives it, with workers."""
+    net = ("actuator=net", f"actuator.path={NET}")
+    np.testing.assert_array_equal(
+        _rollout(3, 1, seed=2, extra=net), _rollout(3, 2, seed=2, extra=net)
+    )
 
 
 def _steps(workers: int, seed: int = 3) -> list[tuple]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import warnings
 from pathlib import Path
 
+import numba
 import numpy as np
 import torch
 from torch import nn
@@ -91,14 +92,41 @@ def load(path: str | Path) -> tuple[ActuatorNet, int, dict]:
     return net.eval(), int(payload["spacing"]), dict(payload["meta"])
 
 
+_ONE = np.float32(1.0)
+
+
+@numba.njit(cache=True)
+def _layer(w: np.ndarray, b: np.ndarray, h: np.ndarray, softsign: bool) -> np.ndarray:
+    """w @ h + b for features x rows ``h``, float32, softsign applied if asked; each output is
+    summed over the inputs in their order whatever the number of rows. A BLAS product picks its
+    kernel by the matrix sizes: at 32 inputs OpenBLAS's sums for 12 or 24 rows differ in the
+    last bits from the same rows' inside a larger batch (measured), so the torques, and then a
+    whole run, changed with the number of instances per process."""
+    n_out, n_in = w.shape
+    rows = h.shape[1]
+    out = np.empty((n_out, rows), np.float32)
+    acc = np.empty(rows, np.float32)
+    for j in range(n_out):
+        acc[:] = 0.0
+        for k in range(n_in):
+            wjk = w[j, k]
+            for r in range(rows):
+                acc[r] += wjk * h[k, r]
+        for r in range(rows):
+            v = acc[r] + b[j, 0]
+            out[j, r] = v / (_ONE + abs(v)) if softsign else v
+    return out
+
+
 class NetActuator:
     """The network as the environment's actuator: one batched evaluation per control step for
     all environments and joints, its input history kept in preallocated ring buffers.
 
-    The forward pass runs in NumPy on the network's own weights (float32): at a few hundred
-    rows per call, torch's per-operation overhead costs more than the arithmetic (measured
-    ~120 us per call in torch against ~65 us here). ``tests/test_actuator.py`` checks it against
-    the torch module.
+    The forward pass runs compiled (:func:`_layer`) on the network's own weights (float32): at
+    a few hundred rows per call, torch's per-operation overhead costs more than the arithmetic
+    (measured ~120 us per call in torch against ~65 us in NumPy), and a row's torque must not
+    depend on how many rows share the call: an instance gives the same torques in one process
+    or spread over workers. ``tests/test_actuator.py`` checks it against the torch module.
     """
 
     hold = True  # one torque per control step, held over the substeps
@@ -143,9 +171,7 @@ class NetActuator:
         np.take(self._error, rows, axis=0, out=self._x[:HISTORY])
         np.take(self._velocity, rows, axis=0, out=self._x[HISTORY:])
         h = (self._x - self._in_mean) * self._in_scale
-        for w, b in self._layers[:-1]:
-            h = w @ h + b
-            h /= 1.0 + np.abs(h)  # softsign
-        w, b = self._layers[-1]
-        out = (w @ h + b) * self._out[0] + self._out[1]
+        for k, (w, b) in enumerate(self._layers):
+            h = _layer(w, b, h, k < len(self._layers) - 1)
+        out = h * self._out[0] + self._out[1]
         return out.reshape(-1, 12).astype(float)

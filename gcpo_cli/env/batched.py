@@ -57,6 +57,13 @@ def action_space(cfg: EnvConfig) -> gym.spaces.Box:
     return gym.spaces.Box(-limit, limit, (ACTION_DIM,), np.float32)
 
 
+def _base_frame(s: SimState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Roll-pitch-yaw and the base-frame linear and angular velocities: what the observation
+    and the reward terms both read, computed once per step."""
+    rot = s.base_rot
+    return matrix_to_euler(rot), to_body(rot, s.base_lin_vel), to_body(rot, s.base_ang_vel)
+
+
 class BatchedANYmalEnv(VectorEnv):
     """``num_envs`` ANYmal instances tracking velocity commands under the paper's constraints.
 
@@ -223,7 +230,8 @@ class BatchedANYmalEnv(VectorEnv):
             s = self.state = self.sim.step(self.torque)
         self.steps += 1
         qdd = (s.qd - self._qd_hist[:, 0]) / self._dt[:, None]
-        reward, terms, costs, eta = self._evaluate(s, qdd)
+        base = _base_frame(s)
+        reward, terms, costs, eta = self._evaluate(s, qdd, base)
         self._qd_hist[:, 1:] = self._qd_hist[:, :-1]
         self._qd_hist[:, 0] = s.qd
         self._q_prev = s.q.copy()
@@ -245,7 +253,7 @@ class BatchedANYmalEnv(VectorEnv):
             due = (self.steps % cfg.resample_steps == 0) & ~(terminated | truncated)
             for i in np.flatnonzero(due):
                 self.command[i] = draw_command(cfg, self._rngs[i])
-        clean = self._observation()
+        clean = self._observation(base)
         obs = (clean if obs_noise is None else clean + obs_noise).astype(np.float32)
         infos = step_info(
             StepRecord(
@@ -270,13 +278,13 @@ class BatchedANYmalEnv(VectorEnv):
             obs[ids] = self._observe(obs_noise)[ids]
         return obs, reward.astype(np.float32), terminated, truncated, infos
 
-    def _evaluate(self, s: SimState, qdd: np.ndarray):
+    def _evaluate(self, s: SimState, qdd: np.ndarray, base: tuple[np.ndarray, ...]):
         """Reward, its terms, the kappa costs and the eta flags for the state just reached;
-        ``qdd`` is the joint acceleration over the last control step."""
+        ``qdd`` is the joint acceleration over the last control step, ``base`` the state's
+        :func:`_base_frame`."""
         cfg, con = self.cfg, self.cfg.constraints
         dt = self._dt
-        rpy = matrix_to_euler(s.base_rot)
-        v_b, w_b = to_body(s.base_rot, s.base_lin_vel), to_body(s.base_rot, s.base_ang_vel)
+        rpy, v_b, w_b = base
         feet_base = to_body(s.base_rot, s.foot_pos - s.base_pos[:, None, :])
         foot_height = s.foot_pos[:, :, 2] - self._foot_radius[:, None]
         contact = s.foot_force > cfg.contact_threshold
@@ -351,21 +359,18 @@ class BatchedANYmalEnv(VectorEnv):
         return reward, terms, costs, eta
 
     def _observe(self, noise: np.ndarray | None) -> np.ndarray:
-        obs = self._observation()
+        obs = self._observation(_base_frame(self.state))
         if noise is not None:
             obs = obs + noise
         return obs.astype(np.float32)
 
-    def _observation(self) -> np.ndarray:
-        """The noise-free observation, float64."""
+    def _observation(self, base: tuple[np.ndarray, ...]) -> np.ndarray:
+        """The noise-free observation, float64; ``base`` is the state's :func:`_base_frame`."""
         s = self.state
-        rot = s.base_rot
         return np.concatenate(
             [
                 s.base_pos[:, 2:3],
-                matrix_to_euler(rot),
-                to_body(rot, s.base_lin_vel),
-                to_body(rot, s.base_ang_vel),
+                *base,
                 s.q,
                 self._action_hist.reshape(self.num_envs, -1),
                 self._qd_hist.reshape(self.num_envs, -1),

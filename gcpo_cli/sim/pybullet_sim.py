@@ -168,7 +168,7 @@ class PyBulletSim:
         return pos + orn + lin + ang + q + qd + tuple(force)
 
     def _state(self, rows: list[tuple], env_ids) -> SimState:
-        ids = np.arange(self.num_envs) if env_ids is None else np.asarray(env_ids)
+        ids = slice(None) if env_ids is None else np.asarray(env_ids)  # every instance: no copies
         flat = np.array(rows)
         com_base, quat_com, v_com_base, w = (
             flat[:, 0:3],
