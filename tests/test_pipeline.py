@@ -189,7 +189,10 @@ def test_ship_copies_the_chosen_policy_with_the_command_that_made_it(workdir, tm
     assert set(shipped["trainer"]) == {"policy", "counters"}
     for key, value in original["trainer"]["policy"].items():
         assert np.array_equal(np.asarray(shipped["trainer"]["policy"][key]), np.asarray(value))
-    # a network from elsewhere is copied in, with provenance from its fit sidecar
+    # a network from elsewhere is copied in, with provenance from its fit sidecar; a MuJoCo
+    # benchmark's command carries its --sim
+    results = json.loads((bench / "results.json").read_text())
+    (bench / "results.json").write_text(json.dumps({**results, "sim": "mujoco"}))
     fresh = tmp_path / "fresh"
     res = subprocess.run(
         [*ship, "--net", str(workdir / "data" / "actuator" / "anydrive.pt"), "--out", str(fresh)],
@@ -200,6 +203,8 @@ def test_ship_copies_the_chosen_policy_with_the_command_that_made_it(workdir, tm
     assert {"seed", "validation_rmse_nm", "samples"} <= set(
         json.loads((fresh / "anydrive.json").read_text())
     )
+    command = json.loads((fresh / "gcpo_policy.json").read_text())["command"]
+    assert "--experiment walk_omni --sim mujoco --seed 1" in command
 
 
 def test_evaluate_runs_on_the_trained_policy_and_its_run_directory(workdir):

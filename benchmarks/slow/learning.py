@@ -15,7 +15,9 @@ policy is chosen among the best ``train.eval.keep`` periodic evaluations' checkp
 (``experiment=walk``: 4) by the same scenario under another seed (1000 + ``--seed``): fewest
 falls, then the lowest worst settled forward RMS; without kept checkpoints, ``best.pt``.
 ``--teacher`` names the controller option (``conf/controller``) that records the reference data
-and is the baseline (default ``trot_omni_quick``, the shipped policy's teacher). Writes
+and is the baseline (default ``trot_omni_quick``, the shipped policy's teacher). ``--sim`` picks
+the engine of every stage it runs: the teacher's data, the training and every evaluation
+(``--override`` reaches the training runs only). Writes
 ``<out>/learning.png``, ``<out>/results.json`` and ``<out>/results.md``; prints one JSON line.
 """
 
@@ -123,13 +125,13 @@ def summary(m: pd.DataFrame, offset: int, wall: float, teacher_wall: float | Non
 
 
 def tracking(
-    cwd: Path, where: Path, net: Path, checkpoint: Path | None, reuse: bool, teacher: str
+    cwd: Path, where: Path, net: Path, checkpoint: Path | None, reuse: bool, teacher: str, sim: str
 ) -> dict:
     agent = [f"controller={teacher}"] if checkpoint is None else [f"checkpoint={checkpoint}"]
     name = "trot" if checkpoint is None else "policy"
     summary = where / name / "tracking" / "summary.csv"
     if not (reuse and summary.is_file()):
-        _evaluate(cwd, where, net, agent)
+        _evaluate(cwd, where, net, [*agent, f"sim={sim}"])
     frame = pd.read_csv(summary)
     keep = [
         "command_forward",
@@ -146,7 +148,7 @@ def tracking(
     return {"segments": frame[keep].round(4).to_dict("records")}
 
 
-def select(cwd: Path, run: Path, net: Path, reuse: bool, seed: int) -> tuple[Path, dict]:
+def select(cwd: Path, run: Path, net: Path, reuse: bool, seed: int, sim: str) -> tuple[Path, dict]:
     """The kept checkpoint (``eval_*.pt``) that does best in the tracking scenario under
     ``seed`` (the report's is 0, so the choice is not fitted to the figures reported), and
     each candidate's (falls, worst settled forward RMS); ``best.pt`` if none was kept."""
@@ -158,7 +160,7 @@ def select(cwd: Path, run: Path, net: Path, reuse: bool, seed: int) -> tuple[Pat
         where = run.parent.parent / "select" / run.name / checkpoint.stem
         summary = where / "policy" / "tracking" / "summary.csv"
         if not (reuse and summary.is_file()):
-            _evaluate(cwd, where, net, [f"checkpoint={checkpoint}", f"seed={seed}"])
+            _evaluate(cwd, where, net, [f"checkpoint={checkpoint}", f"seed={seed}", f"sim={sim}"])
         f = pd.read_csv(summary)
         forward = f[(f["command_forward"] > 0) & (f["command_lateral"] == 0)]
         forward = forward[forward["command_yaw_rate"] == 0]
@@ -203,6 +205,12 @@ def main() -> None:
         default="walk_omni",
         help="the train experiment (walk_omni, or walk: forward commands only)",
     )
+    parser.add_argument(
+        "--sim",
+        choices=("pybullet", "mujoco"),
+        default="pybullet",
+        help="the engine of every stage",
+    )
     args = parser.parse_args()
     commit = code_commit()  # before the runs: the tree they ran on
     out = args.out.resolve()
@@ -220,6 +228,7 @@ def main() -> None:
             f"actuator.path={net}",
             f"seed={args.seed}",
             f"controller={args.teacher}",
+            f"sim={args.sim}",
         )
         timing.write_text(json.dumps({"wall_s": teacher_wall}))
     recorded = json.loads(timing.read_text())["wall_s"] if timing.is_file() else None
@@ -251,6 +260,8 @@ def main() -> None:
                     str(args.budget),
                     "--experiment",
                     args.experiment,
+                    "--sim",
+                    args.sim,
                 ],
                 cwd=out,
                 check=True,
@@ -266,6 +277,7 @@ def main() -> None:
                 f"seed={args.seed}",
                 f"actuator.path={net}",
                 f"train.reference={reference}",
+                f"sim={args.sim}",
                 *(f"algo.schedule.{k}={v}" for k, v in s.items()),
                 *args.override,
                 f"hydra.run.dir={run}",
@@ -275,13 +287,13 @@ def main() -> None:
         results[algo] = summary(m, offset, wall, recorded if algo == "gcpo" else 0.0)
         if algo == "gcpo":
             results[algo]["teacher_steps"] = teacher
-        chosen, candidates = select(out, run, net, args.reuse, 1000 + args.seed)
+        chosen, candidates = select(out, run, net, args.reuse, 1000 + args.seed, args.sim)
         results[algo]["checkpoint"] = str(chosen)
         results[algo]["selection"] = candidates
         results[algo]["tracking"] = tracking(
-            out, out / "evaluate" / algo, net, chosen, args.reuse, args.teacher
+            out, out / "evaluate" / algo, net, chosen, args.reuse, args.teacher, args.sim
         )
-    trot = tracking(out, out / "evaluate" / "trot", net, None, args.reuse, args.teacher)
+    trot = tracking(out, out / "evaluate" / "trot", net, None, args.reuse, args.teacher, args.sim)
     results["trot"] = {"tracking": trot}
     _plot(curves, teacher, out / "learning.png")
     line = {
@@ -290,6 +302,7 @@ def main() -> None:
         "overrides": args.override,
         "teacher": args.teacher,
         "experiment": args.experiment,
+        "sim": args.sim,
         "results": results,
         "seed": args.seed,
         "commit": commit,

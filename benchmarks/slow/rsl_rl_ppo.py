@@ -108,6 +108,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--budget", type=int, default=2_000_000)
     parser.add_argument("--experiment", default="walk", help="the train experiment it runs")
+    parser.add_argument("--sim", default="pybullet", help="the engine (sim=...)")
     args = parser.parse_args()
     torch.manual_seed(args.seed)
     torch.set_num_threads(1)
@@ -118,6 +119,7 @@ def main() -> None:
             "algo=ppo",
             f"actuator.path={args.net}",
             f"seed={args.seed}",
+            f"sim={args.sim}",
         ],
     )
     plain = resolved(composed)

@@ -76,6 +76,11 @@ def main() -> None:
                 f"--algos {','.join(a for a in results['results'] if a != 'trot')}",
                 f"--teacher {results.get('teacher', 'trot')}",
                 f"--experiment {results.get('experiment', 'walk')}",
+                *(
+                    [f"--sim {results['sim']}"]
+                    if results.get("sim", "pybullet") != "pybullet"
+                    else []
+                ),
                 f"--seed {results['seed']}",
                 *(f"--override {o}" for o in results["overrides"]),
             ]
