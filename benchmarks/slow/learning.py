@@ -233,6 +233,12 @@ def main() -> None:
         timing.write_text(json.dumps({"wall_s": teacher_wall}))
     recorded = json.loads(timing.read_text())["wall_s"] if timing.is_file() else None
     meta = json.loads(reference.with_suffix(".json").read_text())
+    recorded_on = meta["config"]["sim"]["backend"]
+    if recorded_on != args.sim:  # data kept in --out from a run on the other engine
+        raise SystemExit(
+            f"{reference}: the teacher's data was recorded on {recorded_on}, not on --sim "
+            f"{args.sim}; use another --out, or remove it to record it again"
+        )
     n_envs = meta["config"]["gen_reference"]["num_envs"]
     teacher = int(round(sum(s["duration_s"] for s in meta["schedule"]) / meta["control_dt"]))
     teacher *= n_envs  # every step the teacher took, kept in the dataset or cut with a fall
