@@ -73,6 +73,29 @@ swing_feedforward_fade: 0.0  # share of the swing over which it fades in after l
 landing_gain: 0.0          # s: late in the swing (from mid-swing, ramped in over a fifth of it)
                            # the swing foot's target is raised by this much per m/s that its hip
                            # falls (base heave and pitch rate; early touchdowns)
+# How the stance legs carry the body (gcpo_cli/control/balance.py): position (foot targets moved
+# kinematically, the drives' springs carrying the weight, plus the fed-forward forces above) or
+# force (the stance legs push the forces a body wrench calls for, through targets at the measured
+# joints plus the spring's stretch for that torque; gravity_compensation, the lateral and yaw
+# forces and the stance-foot speed feedback then do nothing).
+stance_mode: position
+touchdown_depth: 0.0       # m: the swing path ends this far below the ground (smoothstep in over
+                           # the swing), so that a foot lagging its path still lands on time
+balance:                   # stance_mode force only: the body's PD laws, as accelerations
+  height_gain: 250.0       # 1/s^2 per m
+  height_damping: 25.0     # 1/s
+  attitude_gain: 250.0     # 1/s^2 per rad (roll, pitch)
+  attitude_damping: 25.0   # 1/s
+  velocity_gain: 2.0       # 1/s, planar
+  velocity_integral: 0.0   # 1/s^2, on the integrated planar velocity error
+  yaw_gain: 5.0            # 1/s
+  yaw_integral: 0.0        # 1/s^2, on the integrated yaw-rate error (bounded by
+                           # force_integral_limit / force_integral)
+  friction: 0.6            # friction cone the tangential forces are clipped to
+  lead: 0.005              # s, the measured joints led by the drive's delay
+  damping_compensation: 1.0  # share of the drive's damping k_d qd fed forward in stance
+  unload_lead: 0.0         # s: the load reaches zero this long before lift-off
+  regularisation: 0.01     # the cost of a foot's force, over its load share (balance.py)
 centring_gain: 0.5         # touchdown shifted sideways against the measured mean lateral offset
                            # of all four feet from nominal: without it the feet are left behind
                            # in lateral walking and leave the eta region (1.0: falls at 0.8 m/s)

@@ -27,7 +27,11 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
   (``swing_feedforward``), so that the PD drives follow the swing: at k_p 48 the hip lagged
   its swing target by 0.3 rad at 0.8 m/s, and the front foot, behind its path, came down
   at ~2 m/s and bounced off the ground in early stance;
-- the feedback gains are scheduled on the ramped forward command (``fast``).
+- the feedback gains are scheduled on the ramped forward command (``fast``);
+- or (``stance_mode: force``, ``controller=trot_force``) stance legs are force sources: each
+  pushes its share of a body wrench (PD laws on height, attitude, velocity, yaw rate) through
+  targets at its measured joints, unloads before lift-off, and the swing starts where the foot
+  is (gcpo_cli/control/balance.py). Measured: κ q̈ at 0.5 m/s 15 % -> 3-4 % of steps.
 
 Measured by ``gcpo gen-reference experiment=reference_check controller=trot_omni`` (BENCHMARKS.md
 "Reference controller", 4 environments, 10 s per command): on ``actuator=sea`` and
@@ -42,6 +46,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from gcpo_cli.control.balance import (
+    BalanceParams,
+    body_inertia,
+    body_wrench,
+    distribute,
+    torque_targets,
+)
 from gcpo_cli.control.ik import leg_ik
 from gcpo_cli.control.trot_params import SWING_PROFILES, TrotParams
 from gcpo_cli.env.layout import obs_slices
@@ -135,6 +146,8 @@ class TrotController:
     ) -> None:
         self.robot, self.dt, self.kp, self.kd = robot, dt, kp, kd
         self.p = params
+        self.balance = BalanceParams.of(params.balance)
+        self.inertia = body_inertia(robot)
         self.geometry = Geometry.of([robot] * num_envs)
         self.weight = robot.total_mass * TUNED_GRAVITY
         self._foot_centre_height = self.p.height - robot.foot_radius  # base above the foot centre
@@ -232,6 +245,11 @@ class TrotController:
         t_swing = period * (1.0 - p.duty)
         ground = -drift[:, None, :] * t_swing[:, :, None]
 
+        # where the swing path starts and ends in height: the kinematic stance's ground, or in
+        # force mode from the lifted foot down to the ground below the measured base height
+        floor = None
+        if p.stance_mode == "force":
+            floor = self.robot.foot_radius - obs[:, _S["base_height"]]  # (N, 1)
         landing = None  # late-swing lift per leg: the hips' fall speed (heave and pitch rate),
         if np.any(g["landing_gain"]):  # for a falling body brings the ground up to a swing foot
             heave = np.einsum("nj,nj->n", to_level[:, 2], obs[:, _S["linear_velocity"]])
@@ -239,15 +257,20 @@ class TrotController:
             landing = g["landing_gain"] * (heave[:, None] - pitch_rate * self.nominal_xy[:, 0])
 
         def swing_path(at: np.ndarray, clip: bool = True) -> np.ndarray:
-            path = self._swing_path(at, self.liftoff[..., :2], ground, touchdown, stance, clip)
+            path = self._swing_path(at, self.liftoff, ground, touchdown, stance, clip, floor)
             if landing is not None:
                 late = np.clip((np.clip(at, 0.0, 1.0) - 0.5) / 0.2, 0.0, 1.0) * ~stance
                 path[..., 2] -= landing * late
             return path
 
         swing = swing_path(s)
-        self.feet[..., :2] = np.where(stance[..., None], moved, swing[..., :2])
+        if p.stance_mode == "force":  # stance feet are where they are: lift-off starts there
+            q_now, qd_now = obs[:, _S["joint_position"]], obs[:, _S["joint_velocity"]][:, :12]
+            moved = np.einsum("nij,nkj->nki", to_level, legs(self.geometry, q_now).feet)
+        self.feet[..., :2] = np.where(stance[..., None], moved[..., :2], swing[..., :2])
         self.feet[..., 2] = swing[..., 2]
+        if p.stance_mode == "force":
+            self.feet[..., 2] = np.where(stance, moved[..., 2], swing[..., 2])
 
         # Targets for a level body (base frame = level frame), rotated against the measured roll
         # and pitch: stance legs then push the low side up. Placing the feet on the tilted
@@ -255,10 +278,11 @@ class TrotController:
         omega = obs[:, _S["angular_velocity"]]
         tilt = np.zeros_like(rpy)
         tilt[:, :2] = -(p.attitude_gain * rpy[:, :2] + g["attitude_damping"] * omega[:, :2])
-        untilt = _rp_matrix(tilt)
+        untilt = to_level if p.stance_mode == "force" else _rp_matrix(tilt)
         q = leg_ik(self.robot, np.einsum("nji,nkj->nki", untilt, self.feet))
         swinging = np.repeat(~stance, 3, axis=1)
-        if np.any(g["swing_pitch_gain"] != p.attitude_gain):  # swing feet tilted their own way
+        tilted = np.any(g["swing_pitch_gain"] != p.attitude_gain)  # swing feet their own way
+        if p.stance_mode == "position" and tilted:
             tilt[:, 1] = -(g["swing_pitch_gain"][:, 0] * rpy[:, 1])
             tilt[:, 1] -= g["attitude_damping"][:, 0] * omega[:, 1]
             untilt = _rp_matrix(tilt)
@@ -284,6 +308,9 @@ class TrotController:
                 fade = np.clip(np.minimum(s, 1.0 - s) / p.swing_feedforward_fade, 0.0, 1.0)
                 swinging = swinging * np.repeat(fade, 3, axis=1)
             q = q + g["swing_feedforward"] * offset * swinging
+        if p.stance_mode == "force":
+            held = self._force_stance(obs, q_now, qd_now, psi, stepping, to_level, error, g)
+            return np.where(np.repeat(stance, 3, axis=1), held, q)
         share = self._load_share(psi)
         pushed = error[:, 1:] + p.force_integral * self.f_int  # lateral, yaw rate
         force = self._stance_forces(share, pushed)
@@ -291,6 +318,51 @@ class TrotController:
         if np.any(force):
             q = q + self._force_offset(q, force, to_level)
         return q
+
+    def _force_stance(
+        self,
+        obs: np.ndarray,
+        q: np.ndarray,
+        qd: np.ndarray,
+        psi: np.ndarray,
+        stepping: np.ndarray,
+        to_level: np.ndarray,
+        error: np.ndarray,
+        g: dict[str, np.ndarray],
+    ) -> np.ndarray:
+        """(N, 12) targets with which every stance leg pushes its share of the body wrench
+        (``stance_mode: force``, gcpo_cli/control/balance.py); ``self.feet`` holds the stance
+        feet where they are. A load that reaches zero before lift-off leaves the leg unloaded
+        and still when its swing starts."""
+        b = self.balance
+        load = self._load(psi, b.unload_lead / g["period"])
+        load[~stepping] = 1.0  # standing still: on all four feet, not a frozen diagonal
+        share = load / np.maximum(load.sum(axis=1, keepdims=True), 1e-6)
+        wrench = body_wrench(
+            b,
+            self.robot.total_mass,
+            self.inertia,
+            TUNED_GRAVITY,
+            self.p.height - obs[:, _S["base_height"]][:, 0],
+            np.einsum("nj,nj->n", to_level[:, 2], obs[:, _S["linear_velocity"]]),  # heave
+            obs[:, _S["orientation"]],
+            obs[:, _S["angular_velocity"]],
+            error[:, :2],
+            self.v_int,
+            error[:, 2],
+            self.f_int[:, 1],
+        )
+        force = distribute(b, wrench, self.feet, share)
+        force = np.einsum("nji,nkj->nki", to_level, force)  # into the base frame
+        tau = -np.einsum("nlcj,nlc->nlj", foot_jacobians(self.geometry, q), force)
+        return torque_targets(
+            q,
+            qd * np.repeat(load, 3, axis=1),  # none at lift-off: the swing path starts at the
+            tau.reshape(len(q), 12),  # joints, without their speed
+            self.kp,
+            self.kd * b.damping_compensation,
+            b.lead,
+        )
 
     def _swing_path(
         self,
@@ -300,18 +372,29 @@ class TrotController:
         touchdown: np.ndarray,
         stance: np.ndarray,
         clip: bool = True,
+        floor: np.ndarray | None = None,
     ) -> np.ndarray:
         """(N, 4, 3) swing-foot targets at swing phases ``s`` (N, 4; clipped to [0, 1]; stance
         feet get the stance height; ``clip=False`` continues the path beyond them, for its
-        derivatives at the ends): a cubic Hermite in x-y from lift-off to touchdown, leaving
-        and meeting the ground at the stance feet's speed ``ground`` (per swing) so that a
-        landing foot is not stopped dead by the ground, and a cosine lift to ``clearance``
-        (``swing_profile``: cosine), or both with zero acceleration at the ends (smooth)."""
+        derivatives at the ends): a cubic Hermite in x-y from the ``liftoff`` point to
+        touchdown, leaving and meeting the ground at the stance feet's speed ``ground`` (per
+        swing) so that a landing foot is not stopped dead by the ground, and a cosine lift to
+        ``clearance`` (``swing_profile``: cosine), or both with zero acceleration at the ends
+        (smooth). The lift is above the kinematic stance's ground, or with ``floor`` (N, 1), the
+        ground's height below the base, above a line from the lifted foot's height to it."""
         s = np.clip(s, 0.0, 1.0) if clip else s
         lift_shape, xy_shape = SWING_PROFILES[self.p.swing_profile]
-        xy = _XY_PATHS[xy_shape](s[..., None], liftoff, ground, touchdown)
-        lift = np.where(stance, 0.0, _LIFTS[lift_shape](s, self.p.clearance))
-        return np.concatenate([xy, (lift - self._foot_centre_height)[..., None]], axis=-1)
+        xy = _XY_PATHS[xy_shape](s[..., None], liftoff[..., :2], ground, touchdown)
+        lift = _LIFTS[lift_shape](s, self.p.clearance)
+        blend = s**2 * (3.0 - 2.0 * s)  # smoothstep: no speed at lift-off and touchdown
+        if self.p.touchdown_depth:  # aimed below the ground, so that a late foot lands on time
+            lift = lift - self.p.touchdown_depth * blend
+        if floor is None:
+            z = np.where(stance, 0.0, lift) - self._foot_centre_height
+        else:
+            start = liftoff[..., 2]
+            z = np.where(stance, start, lift + start + (floor - start) * blend)
+        return np.concatenate([xy, z[..., None]], axis=-1)
 
     def _stepping(self, cmd: np.ndarray) -> np.ndarray:
         """(N,) whether the clock advances: always, unless stand_below is set, the command is
@@ -336,9 +419,15 @@ class TrotController:
     def _load_share(self, psi: np.ndarray) -> np.ndarray:
         """Each foot's share of the weight, (N, 4): ramps in and out over the double-support
         overlap of the two pairs, so the load moves between them without a jolt."""
-        ramp = max(self.p.duty - 0.5, 1e-3)
-        load = np.clip(np.minimum(psi, self.p.duty - psi) / ramp, 0.0, 1.0)
+        load = self._load(psi)
         return load / np.maximum(load.sum(axis=1, keepdims=True), 1e-6)
+
+    def _load(self, psi: np.ndarray, early: np.ndarray | float = 0.0) -> np.ndarray:
+        """(N, 4) in [0, 1]: 0 in swing, ramping to 1 over the overlap after touchdown and back
+        to 0 over the overlap before lift-off, or ``early`` (phase) before it."""
+        ramp = max(self.p.duty - 0.5, 1e-3)
+        out = np.maximum(ramp - early, 1e-3)
+        return np.clip(np.minimum(psi / ramp, (self.p.duty - early - psi) / out), 0.0, 1.0)
 
     def _stance_forces(self, share: np.ndarray, pushed: np.ndarray) -> np.ndarray:
         """(N, 4, 3) horizontal ground forces on the stance feet, heading-fixed frame, for the

@@ -53,6 +53,9 @@ class TrotParams:
     swing_inertia: tuple[float, float, float]
     swing_feedforward_fade: float
     landing_gain: float
+    stance_mode: str
+    touchdown_depth: float
+    balance: dict[str, float]
 
     @classmethod
     def from_config(cls, group: Mapping) -> TrotParams:
@@ -71,6 +74,12 @@ class TrotParams:
             "controller.swing_profile",
             self.swing_profile,
             f"one of {profiles}",
+        )
+        require(
+            self.stance_mode in STANCE_MODES,
+            "controller.stance_mode",
+            self.stance_mode,
+            f"one of {list(STANCE_MODES)}",
         )
         unknown = sorted(set(self.fast) - set(SCHEDULED))
         require(not unknown, "controller.fast", unknown, f"gains among {list(SCHEDULED)}")
@@ -100,6 +109,10 @@ SWING_PROFILES = {
     "smooth": ("smooth", "quintic"),
     "cosine_xy": ("cosine", "cosine"),
 }
+
+# How stance legs carry the body: on the drives' position springs (kinematic foot targets, plus
+# fed-forward forces) or as force sources (gcpo_cli/control/balance.py).
+STANCE_MODES = ("position", "force")
 
 SCHEDULED = (
     "period",

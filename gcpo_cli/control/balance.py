@@ -1,0 +1,144 @@
+"""Stance forces from a single-rigid-body model, and the joint targets that make PD drives push
+them (the trot's ``stance_mode: force``).
+
+The kinematic stance carries the body on the drives' position springs: at k_p 48 a stance knee
+sits 0.3-0.4 rad from its target under the weight, and at lift-off 0.2-0.3 rad of that spring
+is left wound on a 0.21 kg shank the ground no longer holds (BENCHMARKS.md "Reference
+controller": the κ joint-acceleration violations bunch just after lift-off). Here, as in the
+balance controllers of Di Carlo et al. 2018 (MIT Cheetah 3) and Bellicoso et al. 2018 (ANYmal),
+the stance legs are force sources instead:
+
+- a desired body wrench from PD laws on height, roll, pitch and the commanded planar velocity and
+  yaw rate, plus the weight (:func:`body_wrench`);
+- shared over the stance feet in proportion to their load share, by the share-weighted least-
+  norm solution of the six wrench equations, then clipped to the friction cone
+  (:func:`distribute`);
+- each stance leg's torque ``tau = -J^T f`` sent through the position drive as the target
+  ``q + lead qd + (tau + k_d qd) / k_p`` (:func:`torque_targets`): measured joints plus the
+  spring's stretch for that torque, led by the drive's delay.
+
+A load share that ramps to zero before lift-off then unloads the leg before its foot leaves the
+ground, and the swing starts from where the foot is. Every input is in the observation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from gcpo_cli.robot import RobotDescription
+from gcpo_cli.robot.kinematics import cross
+
+_MOMENT_ARM = 0.3  # m: moment rows are divided by it, so that forces and moments weigh alike
+
+
+@dataclass(frozen=True)
+class BalanceParams:
+    """``controller.balance``: the gains of the body's PD laws, as accelerations per unit error
+    (multiplied by the robot's mass and rough inertia), and the force distribution's limits."""
+
+    height_gain: float  # 1/s^2: vertical acceleration per m of height error
+    height_damping: float  # 1/s: per m/s of vertical speed
+    attitude_gain: float  # 1/s^2: roll/pitch angular acceleration per rad
+    attitude_damping: float  # 1/s: per rad/s of roll/pitch rate
+    velocity_gain: float  # 1/s: planar acceleration per m/s of velocity error
+    velocity_integral: float  # 1/s^2: per m of integrated velocity error
+    yaw_gain: float  # 1/s: yaw angular acceleration per rad/s of yaw-rate error
+    yaw_integral: float  # 1/s^2: per rad of integrated yaw-rate error
+    friction: float  # the friction cone's coefficient the tangential forces are clipped to
+    lead: float  # s: the measured joints are led by this much (the drive's delay)
+    damping_compensation: float  # share of the drive's damping k_d qd fed forward in stance
+    unload_lead: float  # s: a stance foot's load reaches zero this long before its lift-off
+    regularisation: float  # e: the cost of a foot's force per unit of 1 / its load share
+
+    @classmethod
+    def of(cls, group: Mapping) -> BalanceParams:
+        from gcpo_cli.hydra_configs import from_group
+
+        return group if isinstance(group, cls) else from_group(cls, group, "controller.balance")
+
+
+def body_inertia(robot: RobotDescription) -> np.ndarray:
+    """(3,) a rough diagonal inertia of the whole robot about the base: the base's own, plus each
+    leg's mass at its hip, half-way down to the foot. The PD laws are accelerations; this only
+    scales them into moments, so rough is enough."""
+    base = np.asarray(robot.spec["base"]["inertia"][:3], dtype=float)
+    leg_mass = (robot.total_mass - robot.mass(0)) / 4
+    feet = robot.nominal_feet
+    r = feet * np.array([1.0, 1.0, 0.5])
+    arm = np.stack(
+        [r[:, 1] ** 2 + r[:, 2] ** 2, r[:, 0] ** 2 + r[:, 2] ** 2, (r[:, :2] ** 2).sum(1)]
+    )
+    return base + leg_mass * arm.sum(axis=1)
+
+
+def body_wrench(
+    b: BalanceParams,
+    mass: float,
+    inertia: np.ndarray,
+    gravity: float,
+    height_error: np.ndarray,
+    heave: np.ndarray,
+    rpy: np.ndarray,
+    omega: np.ndarray,
+    velocity_error: np.ndarray,
+    velocity_integral: np.ndarray,
+    yaw_rate_error: np.ndarray,
+    yaw_integral: np.ndarray,
+) -> np.ndarray:
+    """(N, 6) force and moment on the body, heading-fixed gravity-aligned frame, that the stance
+    feet should apply: the weight plus PD laws on the (N,) height error and heave speed, the
+    (N, 3) roll-pitch-yaw and base rates, the (N, 2) planar velocity error and its integral, and
+    the (N,) yaw-rate error and its integral."""
+    wrench = np.zeros((len(heave), 6))
+    accel = b.velocity_gain * velocity_error + b.velocity_integral * velocity_integral
+    wrench[:, :2] = mass * accel
+    wrench[:, 2] = mass * (gravity + b.height_gain * height_error - b.height_damping * heave)
+    turn = -(b.attitude_gain * rpy[:, :2] + b.attitude_damping * omega[:, :2])
+    wrench[:, 3:5] = inertia[:2] * turn
+    wrench[:, 5] = inertia[2] * (b.yaw_gain * yaw_rate_error + b.yaw_integral * yaw_integral)
+    return wrench
+
+
+def distribute(b: BalanceParams, wrench: np.ndarray, feet: np.ndarray, share: np.ndarray):
+    """(N, 4, 3) ground forces on the feet at ``feet`` (N, 4, 3, relative to the base, the
+    wrench's frame) that make ``wrench`` (N, 6) as nearly as they can, each foot's force costing
+    in inverse proportion to its ``share`` (N, 4) of the load:
+
+        min_f |A f - w|^2 + e sum_i |f_i|^2 / share_i,
+
+    so a foot's force fades with its share and is zero in swing. (A least-norm split, f = W A^T
+    (A W A^T)^-1 w, asked an unloading foot for the moment its diagonal pair cannot make about
+    its own line: 40 N at 5 % of the load, measured, and a knee torque jump at lift-off.) Then
+    the normal force is kept >= 0 and the tangential within the friction cone."""
+    n = len(wrench)
+    grasp = np.zeros((n, 6, 4, 3))  # the wrench of a unit force at each foot
+    eye = np.eye(3)
+    grasp[:, :3] = eye[None, :, None, :]
+    for k in range(3):
+        grasp[:, 3:, :, k] = np.moveaxis(cross(feet, np.broadcast_to(eye[k], feet.shape)), -1, 1)
+    grasp[:, 3:] /= _MOMENT_ARM
+    grasp = grasp.reshape(n, 6, 12)
+    target = wrench.copy()
+    target[:, 3:] /= _MOMENT_ARM
+    weight = np.repeat(share, 3, axis=1)
+    cost = np.where(weight > 0, b.regularisation / np.maximum(weight, 1e-12), 1e9)
+    system = np.einsum("nji,njk->nik", grasp, grasp) + cost[:, :, None] * np.eye(12)
+    rhs = np.einsum("nji,nj->ni", grasp, target)
+    force = np.linalg.solve(system, rhs[..., None])[..., 0].reshape(n, 4, 3)
+    force[share <= 0] = 0.0  # a swing foot carries nothing, not a 1e-9 share of it
+    force[..., 2] = np.maximum(force[..., 2], 0.0)
+    tangential = np.linalg.norm(force[..., :2], axis=-1)
+    cap = b.friction * force[..., 2]
+    force[..., :2] *= (np.minimum(tangential, cap) / np.maximum(tangential, 1e-9))[..., None]
+    return force
+
+
+def torque_targets(
+    q: np.ndarray, qd: np.ndarray, tau: np.ndarray, kp: float, kd: float, lead: float
+) -> np.ndarray:
+    """(N, 12) position targets for which a PD drive tau = k_p (q* - q) - k_d qd pushes ``tau``:
+    the joints ``lead`` seconds on at their speed, plus the spring's stretch for that torque."""
+    return q + lead * qd + (tau + kd * qd) / kp

@@ -1,0 +1,85 @@
+"""The force-controlled stance (gcpo_cli/control/balance.py, ``controller=trot_force``)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from gcpo_cli.control.balance import BalanceParams, distribute, torque_targets
+from tests.conftest import make_batch, sea_params, trot_params
+
+
+def _balance(**changes) -> BalanceParams:
+    return dataclasses.replace(BalanceParams.of(trot_params("trot_force").balance), **changes)
+
+
+def _grasp_wrench(force: np.ndarray, feet: np.ndarray) -> np.ndarray:
+    moment = np.cross(feet, force).sum(1)
+    return np.concatenate([force.sum(1), moment], axis=1)
+
+
+def test_forces_make_the_wrench_and_follow_the_load_shares(default_cfg):
+    feet = np.tile(default_cfg.robot.nominal_feet, (3, 1, 1))
+    feet[1, :, 0] += 0.03  # feet ahead of the base: the weight then needs a pitch moment
+    wrench = np.zeros((3, 6))
+    wrench[:, 2] = 300.0
+    wrench[1, 4] = 300.0 * 0.03  # the moment the shifted feet need so the body does not pitch
+    share = np.array([[0.25] * 4, [0.25] * 4, [0.5, 0.0, 0.0, 0.5]])
+    b = _balance(regularisation=1e-6, friction=1.0)
+    force = distribute(b, wrench, feet, share)
+    np.testing.assert_allclose(force[0, :, 2], 75.0, rtol=1e-3)  # four equal shares
+    np.testing.assert_allclose(force[0, :, :2], 0.0, atol=1e-3)
+    np.testing.assert_allclose(_grasp_wrench(force[:2], feet[:2]), wrench[:2], atol=1e-2)
+    assert np.all(force[2, [1, 2]] == 0)  # swing feet carry nothing
+    np.testing.assert_allclose(force[2, [0, 3], 2], 150.0, rtol=1e-3)  # a diagonal pair
+
+
+def test_tangential_forces_stay_in_the_friction_cone(default_cfg, rng):
+    feet = np.tile(default_cfg.robot.nominal_feet, (8, 1, 1))
+    wrench = rng.normal(0.0, 200.0, (8, 6))
+    b = _balance(friction=0.4)
+    force = distribute(b, wrench, feet, np.full((8, 4), 0.25))
+    assert np.all(force[..., 2] >= 0)
+    assert np.all(np.linalg.norm(force[..., :2], axis=-1) <= 0.4 * force[..., 2] + 1e-9)
+
+
+def test_torque_targets_make_a_pd_drive_push_the_torque(rng):
+    """The analytic drive's PD law, tau = k_p (q* - q) - k_d qd, fed the target of
+    :func:`torque_targets` with no lead, gives the torque asked for."""
+    p = sea_params()
+    q, qd, tau = (rng.normal(0.0, s, (4, 12)) for s in (0.5, 3.0, 10.0))
+    target = torque_targets(q, qd, tau, p.kp, p.kd, lead=0.0)
+    np.testing.assert_allclose(p.kp * (target - q) - p.kd * qd, tau, atol=1e-12)
+
+
+def _walk(option: str, forward: float, seconds: float) -> tuple[float, float]:
+    """Falls are asserted away; returns the share of steps over the κ joint-acceleration limit
+    after the first second, and the mean forward speed then."""
+    from gcpo_cli.control.trot import TrotController
+
+    overrides = ("actuator=sea", "task.max_episode_steps=5000", "constraints.eta.enabled=false")
+    env = make_batch(1, overrides, autoreset=False)
+    obs, _ = env.reset(seed=0, options={"command": np.array([[forward, 0.0, 0.0]])})
+    trot = TrotController.for_env(env.cfg, 1, trot_params(option))
+    limit = env.cfg.constraints.kappa.joint_acceleration
+    over, speed = [], []
+    for t in range(int(seconds / env.cfg.control_dt)):
+        obs, _, terminated, _, info = env.step(trot.act(obs))
+        assert not terminated[0], (option, t)
+        if t * env.cfg.control_dt >= 1.0:
+            over.append(np.abs(info["joint_acceleration"][0]).max() > limit)
+            speed.append(info["base_twist"][0, 0])
+    env.close()
+    return float(np.mean(over)), float(np.mean(speed))
+
+
+def test_force_stance_walks_with_fewer_joint_acceleration_violations():
+    """The point of the force stance: the kinematic stance leaves the drives' springs wound at
+    lift-off (κ q̈ on ~15 % of steps at 0.5 m/s on ``actuator=sea``); unloaded before lift-off,
+    with the swing starting where the foot is, the same gait breaks the limit about a third
+    as often (measured: 4-6 %) and tracks the speed at least as well."""
+    kinematic, _ = _walk("trot_omni", 0.5, 3.0)
+    forced, speed = _walk("trot_force", 0.5, 3.0)
+    assert forced < 0.6 * kinematic, (forced, kinematic)
+    assert abs(speed - 0.5) < 0.06, speed
