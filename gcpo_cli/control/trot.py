@@ -393,7 +393,7 @@ class TrotController:
             z = np.where(stance, 0.0, lift) - self._foot_centre_height
         else:
             start = liftoff[..., 2]
-            z = np.where(stance, start, lift + start + (floor - start) * blend)
+            z = np.where(stance, start, lift + (start + (floor - start) * blend))
         return np.concatenate([xy, z[..., None]], axis=-1)
 
     def _stepping(self, cmd: np.ndarray) -> np.ndarray:
