@@ -127,6 +127,8 @@ def test_layout_and_robot_mismatch_are_refused(smoke_dataset, default_cfg, tmp_p
             "gen_reference.schedule[0].command",
         ),
         ("controller.no_such_gain=1", "no_such_gain"),
+        ("controller.stance_mode=springs", "controller.stance_mode"),
+        ("+controller.balance.no_such_gain=1", "controller.balance.no_such_gain"),
     ],
 )
 def test_bad_gen_reference_input_writes_nothing(tmp_path, arg, needle):

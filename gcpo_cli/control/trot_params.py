@@ -81,6 +81,9 @@ class TrotParams:
             self.stance_mode,
             f"one of {list(STANCE_MODES)}",
         )
+        from gcpo_cli.control.balance import BalanceParams
+
+        BalanceParams.of(self.balance)  # a missing or unknown key fails here, before any run
         unknown = sorted(set(self.fast) - set(SCHEDULED))
         require(not unknown, "controller.fast", unknown, f"gains among {list(SCHEDULED)}")
         speeds = [self.slow_speed, self.fast_speed]
