@@ -203,7 +203,7 @@ CASES = {
     "render: unknown agent": (
         ("render", "debug=smoke", "actuator=pd", "render.agents=[walker]"),
         "config key 'render.agents' = 'walker': expected one of "
-        "['policy', 'trot', 'trot_omni', 'trot_omni_quick']",
+        "['policy', 'trot', 'trot_force', 'trot_omni', 'trot_omni_quick']",
     ),
     "render: the policy without a checkpoint": (
         ("render", "debug=smoke", "actuator=pd"),
