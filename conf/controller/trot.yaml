@@ -76,8 +76,8 @@ landing_gain: 0.0          # s: late in the swing (from mid-swing, ramped in ove
 # How the stance legs carry the body (gcpo_cli/control/balance.py): position (foot targets moved
 # kinematically, the drives' springs carrying the weight, plus the fed-forward forces above) or
 # force (the stance legs push the forces a body wrench calls for, through targets at the measured
-# joints plus the spring's stretch for that torque; gravity_compensation, the lateral and yaw
-# forces and the stance-foot speed feedback then do nothing).
+# joints plus the spring's stretch for that torque; gravity_compensation and the lateral and yaw
+# forces then do nothing, and the stance-foot speed only sets the swing's landing speed).
 stance_mode: position
 touchdown_depth: 0.0       # m: the swing path ends this far below the ground (smoothstep in over
                            # the swing), so that a foot lagging its path still lands on time

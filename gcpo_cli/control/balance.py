@@ -10,9 +10,9 @@ the stance legs are force sources instead:
 
 - a desired body wrench from PD laws on height, roll, pitch and the commanded planar velocity and
   yaw rate, plus the weight (:func:`body_wrench`);
-- shared over the stance feet in proportion to their load share, by the share-weighted least-
-  norm solution of the six wrench equations, then clipped to the friction cone
-  (:func:`distribute`);
+- shared over the stance feet by their load shares: the forces that make the wrench as nearly
+  as they can, each foot's costing in inverse proportion to its share, then clipped to the
+  friction cone (:func:`distribute`);
 - each stance leg's torque ``tau = -J^T f`` sent through the position drive as the target
   ``q + lead qd + (tau + k_d qd) / k_p`` (:func:`torque_targets`): measured joints plus the
   spring's stretch for that torque, led by the drive's delay.
@@ -62,7 +62,7 @@ class BalanceParams:
 
 def body_inertia(robot: RobotDescription) -> np.ndarray:
     """(3,) a rough diagonal inertia of the whole robot about the base: the base's own, plus each
-    leg's mass at its hip, half-way down to the foot. The PD laws are accelerations; this only
+    leg's mass above its nominal foot, half-way down to it. The PD laws are accelerations; this only
     scales them into moments, so rough is enough."""
     base = np.asarray(robot.spec["base"]["inertia"][:3], dtype=float)
     leg_mass = (robot.total_mass - robot.mass(0)) / 4
@@ -102,7 +102,9 @@ def body_wrench(
     return wrench
 
 
-def distribute(b: BalanceParams, wrench: np.ndarray, feet: np.ndarray, share: np.ndarray):
+def distribute(
+    b: BalanceParams, wrench: np.ndarray, feet: np.ndarray, share: np.ndarray
+) -> np.ndarray:
     """(N, 4, 3) ground forces on the feet at ``feet`` (N, 4, 3, relative to the base, the
     wrench's frame) that make ``wrench`` (N, 6) as nearly as they can, each foot's force costing
     in inverse proportion to its ``share`` (N, 4) of the load:
