@@ -77,8 +77,8 @@ def _walk(option: str, forward: float, seconds: float) -> tuple[float, float]:
 def test_force_stance_walks_with_fewer_joint_acceleration_violations():
     """The point of the force stance: the kinematic stance leaves the drives' springs wound at
     lift-off (κ q̈ on ~15 % of steps at 0.5 m/s on ``actuator=sea``); unloaded before lift-off,
-    with the swing starting where the foot is, the same gait breaks the limit about a third
-    as often (measured: 4-6 %) and tracks the speed at least as well."""
+    with the swing starting where the foot is, the same gait breaks the limit a fraction as
+    often (measured here: 2.8 % against 14.9 %) and tracks the speed."""
     kinematic, _ = _walk("trot_omni", 0.5, 3.0)
     forced, speed = _walk("trot_force", 0.5, 3.0)
     assert forced < 0.6 * kinematic, (forced, kinematic)

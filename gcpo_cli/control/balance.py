@@ -64,7 +64,7 @@ def body_inertia(robot: RobotDescription) -> np.ndarray:
     """(3,) a rough diagonal inertia of the whole robot about the base: the base's own, plus each
     leg's mass above its nominal foot, half-way down to it. The PD laws are accelerations; this only
     scales them into moments, so rough is enough."""
-    base = np.asarray(robot.spec["base"]["inertia"][:3], dtype=float)
+    base = robot.inertia(0)[:3]  # ixx, iyy, izz
     leg_mass = (robot.total_mass - robot.mass(0)) / 4
     feet = robot.nominal_feet
     r = feet * np.array([1.0, 1.0, 0.5])

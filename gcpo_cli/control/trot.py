@@ -204,9 +204,9 @@ class TrotController:
         floor = None
         if p.stance_mode == "force":
             floor = self.robot.foot_radius - obs[:, _S["base_height"]]  # (N, 1)
+        heave = np.einsum("nj,nj->n", to_level[:, 2], obs[:, _S["linear_velocity"]])
         landing = None  # late-swing lift per leg: the hips' fall speed (heave and pitch rate),
         if np.any(g["landing_gain"]):  # for a falling body brings the ground up to a swing foot
-            heave = np.einsum("nj,nj->n", to_level[:, 2], obs[:, _S["linear_velocity"]])
             pitch_rate = obs[:, _S["angular_velocity"]][:, 1:2]
             landing = g["landing_gain"] * (heave[:, None] - pitch_rate * self.nominal_xy[:, 0])
 
@@ -263,7 +263,7 @@ class TrotController:
                 swinging = swinging * np.repeat(fade, 3, axis=1)
             q = q + g["swing_feedforward"] * offset * swinging
         if p.stance_mode == "force":
-            held = self._force_stance(obs, q_now, qd_now, psi, stepping, to_level, error, g)
+            held = self._force_stance(obs, q_now, qd_now, psi, stepping, to_level, heave, error, g)
             return np.where(np.repeat(stance, 3, axis=1), held, q)
         share = self._load_share(psi)
         pushed = error[:, 1:] + p.force_integral * self.f_int  # lateral, yaw rate
@@ -281,6 +281,7 @@ class TrotController:
         psi: np.ndarray,
         stepping: np.ndarray,
         to_level: np.ndarray,
+        heave: np.ndarray,
         error: np.ndarray,
         g: dict[str, np.ndarray],
     ) -> np.ndarray:
@@ -298,7 +299,7 @@ class TrotController:
             self.inertia,
             TUNED_GRAVITY,
             self.p.height - obs[:, _S["base_height"]][:, 0],
-            np.einsum("nj,nj->n", to_level[:, 2], obs[:, _S["linear_velocity"]]),  # heave
+            heave,
             obs[:, _S["orientation"]],
             obs[:, _S["angular_velocity"]],
             error[:, :2],
