@@ -83,3 +83,32 @@ def test_force_stance_walks_with_fewer_joint_acceleration_violations():
     forced, speed = _walk("trot_force", 0.5, 3.0)
     assert forced < 0.6 * kinematic, (forced, kinematic)
     assert abs(speed - 0.5) < 0.06, speed
+
+
+def test_force_stance_holds_a_standing_robot_over_its_feet_with_a_weak_knee():
+    """Standing, the force stance's velocity and yaw integrals hold the body where it stopped.
+    They used to be cleared at every step of a zero command, as the kinematic stance's are; then
+    a drive at half its gain (the weak-actuator scenario's LF knee) pushed the body sideways at
+    ~0.2 m/s, off its feet, and it fell within 2.5 s (measured here and on the actuator network).
+    Now it lurches ~0.12 m as it lands on the weak leg and then stays put."""
+    from gcpo_cli.control.trot import TrotController
+
+    weak = ["1"] * 12
+    weak[2] = "0.5"  # LF_KFE
+    overrides = (
+        "actuator=sea",
+        f"+actuator.position_gain_scale=[{','.join(weak)}]",
+        "task.max_episode_steps=5000",
+        "constraints.eta.enabled=false",
+    )
+    env = make_batch(1, overrides, autoreset=False)
+    obs, _ = env.reset(seed=0, options={"command": np.zeros((1, 3))})
+    trot = TrotController.for_env(env.cfg, 1, trot_params("trot_force"))
+    travelled = np.zeros(2)  # after the landing's first 2 s
+    for t in range(int(4.0 / env.cfg.control_dt)):
+        obs, _, terminated, _, info = env.step(trot.act(obs))
+        assert not terminated[0], t
+        if t * env.cfg.control_dt >= 2.0:
+            travelled += info["base_twist"][0, :2] * env.cfg.control_dt
+    env.close()
+    assert np.linalg.norm(travelled) < 0.01, travelled

@@ -163,6 +163,8 @@ class TrotController:
         self.f_int = np.clip(self.f_int + error[:, 1:] * dt, -bound, bound)
         if p.stand_below > 0:  # told to stand: no integral action (wound up, it walked on)
             told_to_stand = np.abs(cmd).max(axis=1) == 0
+            if p.stance_mode == "force":  # only while it walks out: from the stop on they hold
+                told_to_stand &= stepping  # the body over its feet (a weak knee pushed it off)
             self.v_int[told_to_stand] = 0.0
             self.f_int[told_to_stand] = 0.0
 
