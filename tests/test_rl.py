@@ -623,3 +623,27 @@ def test_start_pairs_are_drawn_in_proportion_to_their_weight(rng):
     pool = ReferencePool(obs, obs[:, :12], np.random.default_rng(0), weights=weights)
     drawn = np.concatenate([pool.minibatch(500)[0][:, 0] for _ in range(40)])
     assert (drawn < 50).mean() == pytest.approx(50 * 20 / (50 * 20 + 950), abs=0.02)
+
+
+def test_reference_states_get_the_observation_noise_and_the_labels_stay_clean(rng):
+    """``algo.guided.obs_noise``: every minibatch's states carry fresh noise of the given std per
+    observation entry (zero std: untouched), their labels are the clean actions, and the
+    held-out states stay clean."""
+    obs = rng.normal(0, 1, (4000, OBS_DIM)).astype(np.float32)
+    obs[:, 0] = np.arange(4000)  # the row, to match each draw with its stored pair
+    std = np.zeros(OBS_DIM, dtype=np.float32)
+    std[5:10] = 0.2
+    episodes = np.repeat(np.arange(40), 100)
+    pool = ReferencePool(
+        obs, obs[:, :12] * 2, np.random.default_rng(0), episodes, val_fraction=0.1, obs_noise=std
+    )
+    noises = []
+    for _ in range(2):  # two minibatches of one pass over the 3,600 training pairs
+        drawn, labels = pool.minibatch(1500)
+        rows = drawn[:, 0].astype(int)
+        np.testing.assert_array_equal(labels, obs[rows, :12] * 2)
+        noises.append(drawn - obs[rows])
+        assert np.all(noises[-1][:, std == 0] == 0)
+        assert np.std(noises[-1][:, 5:10]) == pytest.approx(0.2, rel=0.05)
+    assert not np.allclose(noises[0][:, 5:10], noises[1][:, 5:10])  # fresh every minibatch
+    np.testing.assert_array_equal(pool.held_out()[0], obs[pool.val_idx])

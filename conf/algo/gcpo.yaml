@@ -27,6 +27,9 @@ guided:                             # gcpo_cli/rl/guided.py, fields of GuidedPar
   val_fraction: 0.05                # fit: episodes of D held out for guided_mse_val
   start_weight: 20.0                # fit: pairs just after a standing robot is told to move,
   start_window_s: 0.1               # drawn this many times as often (rl/guided.py); 1: uniform
+  obs_noise: 0.0                    # the randomisation's observation-noise std times this, added
+                                    # to D's states in every guided and imitation minibatch (the
+                                    # labels stay clean; 0: off)
   lr: 1.0e-3
   entropy_decrease: 0.05            # subtracted from every log-std after each guided update
   min_log_std: -2.5

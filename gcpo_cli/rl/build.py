@@ -39,7 +39,14 @@ def validate_algo(cfg: DictConfig) -> None:
         "an integer >= 0 (policy iterations)",
     )
     from_group(PPOParams, a.ppo, "algo.ppo")
-    from_group(GuidedParams, a.guided, "algo.guided")
+    guided = from_group(GuidedParams, a.guided, "algo.guided")
+    noisy = cfg.randomization.get("observation_noise", {}).get("enabled", False)
+    require(
+        guided.obs_noise == 0 or noisy,
+        "algo.guided.obs_noise",
+        guided.obs_noise,
+        "0 when the randomisation's observation noise is off (it scales that noise)",
+    )
     from_group(Exploration, a.exploration, "algo.exploration")
     from_group(ImitationParams, a.imitation, "algo.imitation")
     init = cfg.train.get("init_from")
@@ -99,6 +106,9 @@ def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int, update_threads: in
         obs, actions, meta = load_dataset(cfg.train.reference, env_cfg.robot.digest())
         window = guided.start_window_s / env_cfg.control_dt
         start = meta["since_start"] < window
+        noise = None  # the training's observation noise, scaled, on D's states
+        if guided.obs_noise > 0:
+            noise = guided.obs_noise * env_cfg.randomization.obs_std
         pool = ReferencePool(
             obs,
             actions,
@@ -106,6 +116,7 @@ def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int, update_threads: in
             meta["episode_keys"],
             guided.val_fraction if guided.mode == "fit" else 0.0,
             np.where(start, guided.start_weight, 1.0) if guided.mode == "fit" else None,
+            noise,
         )
     k = a.curriculum
     return Trainer(

@@ -54,8 +54,10 @@ class GuidedParams:
     val_fraction: float
     start_weight: float
     start_window_s: float
+    obs_noise: float
 
     def __post_init__(self) -> None:
+        require(self.obs_noise >= 0, "algo.guided.obs_noise", self.obs_noise, ">= 0 (0: off)")
         require(self.mode in MODES, "algo.guided.mode", self.mode, f"one of {list(MODES)}")
         require(self.minibatch >= 1, "algo.guided.minibatch", self.minibatch, "an integer >= 1")
         require(
@@ -80,9 +82,12 @@ class ReferencePool:
         episodes: np.ndarray | None = None,
         val_fraction: float = 0.0,
         weights: np.ndarray | None = None,
+        obs_noise: np.ndarray | None = None,
     ) -> None:
         self.obs, self.actions = obs.astype(np.float32), actions.astype(np.float32)
         self.rng = rng
+        # (obs_dim,) std of the noise added to every minibatch's states (``algo.guided.obs_noise``)
+        self.obs_noise = None if obs_noise is None else np.asarray(obs_noise, dtype=np.float32)
         val = np.zeros(len(obs), dtype=bool)
         if episodes is not None and val_fraction > 0:
             keys = np.unique(episodes)
@@ -107,15 +112,20 @@ class ReferencePool:
 
     def minibatch(self, size: int) -> tuple[np.ndarray, np.ndarray]:
         """The next ``size`` pairs of the current shuffled pass (fit); a new pass when done. With
-        weights, ``size`` pairs drawn in proportion to them instead."""
+        weights, ``size`` pairs drawn in proportion to them instead. With ``obs_noise``, the
+        states come with fresh Gaussian noise of that std (the labels stay clean)."""
         if self.p is not None:
             used = self.rng.choice(self.train_idx, size, p=self.p)
-            return self.obs[used], self.actions[used]
-        if self.cursor + size > len(self.order):
-            self.order, self.cursor = self.rng.permutation(self.train_idx), 0
-        used = self.order[self.cursor : self.cursor + size]
-        self.cursor += len(used)
-        return self.obs[used], self.actions[used]
+        else:
+            if self.cursor + size > len(self.order):
+                self.order, self.cursor = self.rng.permutation(self.train_idx), 0
+            used = self.order[self.cursor : self.cursor + size]
+            self.cursor += len(used)
+        obs = self.obs[used]
+        if self.obs_noise is not None:
+            noise = self.rng.standard_normal(obs.shape, dtype=np.float32)
+            obs = obs + noise * self.obs_noise
+        return obs, self.actions[used]
 
     def held_out(self) -> tuple[np.ndarray, np.ndarray]:
         return self.obs[self.val_idx], self.actions[self.val_idx]

@@ -126,6 +126,14 @@ CASES = {
         "controller.raibert_gian",
     ),
     "wrong type": (("train", "debug=smoke", "actuator=pd", "train.num_envs=abc"), "train.num_envs"),
+    "negative guided observation noise": (
+        (*GCPO_TRAIN, "algo.guided.obs_noise=-0.1"),
+        "config key 'algo.guided.obs_noise' = -0.1: expected >= 0 (0: off)",
+    ),
+    "guided observation noise without the randomisation's": (
+        (*GCPO_TRAIN, "randomization=none", "algo.guided.obs_noise=0.3"),
+        "config key 'algo.guided.obs_noise' = 0.3: expected 0 when the randomisation's",
+    ),
     "negative step time": (
         ("train", "debug=smoke", "actuator=pd", "sim.control_dt=-0.0025"),
         "sim.control_dt",
