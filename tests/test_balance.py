@@ -85,12 +85,9 @@ def test_force_stance_walks_with_fewer_joint_acceleration_violations():
     assert abs(speed - 0.5) < 0.06, speed
 
 
-def test_force_stance_holds_a_standing_robot_over_its_feet_with_a_weak_knee():
-    """Standing, the force stance's velocity and yaw integrals hold the body where it stopped.
-    They used to be cleared at every step of a zero command, as the kinematic stance's are; then
-    a drive at half its gain (the weak-actuator scenario's LF knee) pushed the body sideways at
-    ~0.2 m/s, off its feet, and it fell within 2.5 s (measured here and on the actuator network).
-    Now it lurches ~0.12 m as it lands on the weak leg and then stays put."""
+def _on_a_weak_knee(forward: float, seconds: float) -> np.ndarray:
+    """(steps, 3) base twist of trot_force commanded ``forward`` m/s on ``actuator=sea`` with
+    the LF knee drive at half its gain (the weak-actuator scenario's); falls asserted away."""
     from gcpo_cli.control.trot import TrotController
 
     weak = ["1"] * 12
@@ -102,13 +99,31 @@ def test_force_stance_holds_a_standing_robot_over_its_feet_with_a_weak_knee():
         "constraints.eta.enabled=false",
     )
     env = make_batch(1, overrides, autoreset=False)
-    obs, _ = env.reset(seed=0, options={"command": np.zeros((1, 3))})
+    obs, _ = env.reset(seed=0, options={"command": np.array([[forward, 0.0, 0.0]])})
     trot = TrotController.for_env(env.cfg, 1, trot_params("trot_force"))
-    travelled = np.zeros(2)  # after the landing's first 2 s
-    for t in range(int(4.0 / env.cfg.control_dt)):
+    twist = []
+    for t in range(int(seconds / env.cfg.control_dt)):
         obs, _, terminated, _, info = env.step(trot.act(obs))
         assert not terminated[0], t
-        if t * env.cfg.control_dt >= 2.0:
-            travelled += info["base_twist"][0, :2] * env.cfg.control_dt
+        twist.append(info["base_twist"][0])
     env.close()
+    return np.array(twist)
+
+
+def test_force_stance_holds_a_standing_robot_over_its_feet_with_a_weak_knee():
+    """Standing, the force stance's velocity and yaw integrals hold the body where it stopped.
+    They used to be cleared at every step of a zero command, as the kinematic stance's are; then
+    the weak knee pushed the body sideways at ~0.2 m/s, off its feet, and it fell within 2.5 s
+    (measured here and on the actuator network). Now it lurches ~0.12 m as it lands on the weak
+    leg and then stays put."""
+    twist = _on_a_weak_knee(0.0, 4.0)
+    travelled = twist[800:, :2].sum(axis=0) * 0.0025  # after the landing's first 2 s
     assert np.linalg.norm(travelled) < 0.01, travelled
+
+
+def test_force_stance_walks_on_a_weak_knee():
+    """With the height law's upward push bounded (``balance.lift_limit``), the weak knee's corner
+    rides lower and the robot walks on; unbounded, the law asked that leg for several g and the
+    robot fell within 1.2-1.9 s at 0.5 m/s (three seeds, measured here)."""
+    twist = _on_a_weak_knee(0.5, 4.0)
+    assert abs(twist[400:, 0].mean() - 0.5) < 0.1, twist[400:, 0].mean()
