@@ -85,9 +85,10 @@ def test_force_stance_walks_with_fewer_joint_acceleration_violations():
     assert abs(speed - 0.5) < 0.06, speed
 
 
-def _on_a_weak_knee(forward: float, seconds: float) -> np.ndarray:
+def _on_a_weak_knee(forward: float, seconds: float) -> tuple[np.ndarray, float]:
     """(steps, 3) base twist of trot_force commanded ``forward`` m/s on ``actuator=sea`` with
-    the LF knee drive at half its gain (the weak-actuator scenario's); falls asserted away."""
+    the LF knee drive at half its gain (the weak-actuator scenario's), and the control step;
+    falls asserted away."""
     from gcpo_cli.control.trot import TrotController
 
     weak = ["1"] * 12
@@ -107,7 +108,7 @@ def _on_a_weak_knee(forward: float, seconds: float) -> np.ndarray:
         assert not terminated[0], t
         twist.append(info["base_twist"][0])
     env.close()
-    return np.array(twist)
+    return np.array(twist), env.cfg.control_dt
 
 
 def test_force_stance_holds_a_standing_robot_over_its_feet_with_a_weak_knee():
@@ -116,8 +117,8 @@ def test_force_stance_holds_a_standing_robot_over_its_feet_with_a_weak_knee():
     the weak knee pushed the body sideways at ~0.2 m/s, off its feet, and it fell within 2.5 s
     (measured here and on the actuator network). Now it lurches ~0.12 m as it lands on the weak
     leg and then stays put."""
-    twist = _on_a_weak_knee(0.0, 4.0)
-    travelled = twist[800:, :2].sum(axis=0) * 0.0025  # after the landing's first 2 s
+    twist, dt = _on_a_weak_knee(0.0, 4.0)
+    travelled = twist[int(2.0 / dt) :, :2].sum(axis=0) * dt  # after the landing's first 2 s
     assert np.linalg.norm(travelled) < 0.01, travelled
 
 
@@ -125,5 +126,6 @@ def test_force_stance_walks_on_a_weak_knee():
     """With the height law's upward push bounded (``balance.lift_limit``), the weak knee's corner
     rides lower and the robot walks on; unbounded, the law asked that leg for several g and the
     robot fell within 1.2-1.9 s at 0.5 m/s (three seeds, measured here)."""
-    twist = _on_a_weak_knee(0.5, 4.0)
-    assert abs(twist[400:, 0].mean() - 0.5) < 0.1, twist[400:, 0].mean()
+    twist, dt = _on_a_weak_knee(0.5, 4.0)
+    speed = twist[int(1.0 / dt) :, 0].mean()  # after the first second
+    assert abs(speed - 0.5) < 0.1, speed
