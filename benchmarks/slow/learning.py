@@ -17,7 +17,8 @@ falls, then the lowest worst settled forward RMS; without kept checkpoints, ``be
 ``--teacher`` names the controller option (``conf/controller``) that records the reference data
 and is the baseline (default ``trot_omni_quick``, the shipped policy's teacher). ``--sim`` picks
 the engine of every stage it runs: the teacher's data, the training and every evaluation
-(``--override`` reaches the training runs only). Writes
+(``--override`` reaches the training runs only; ``--reference-override`` the teacher's
+``gen-reference`` only, e.g. its data recorded on randomised robots). Writes
 ``<out>/learning.png``, ``<out>/results.json`` and ``<out>/results.md``; prints one JSON line.
 """
 
@@ -193,6 +194,12 @@ def main() -> None:
         "--override", action="append", default=[], help="a Hydra override for every train run"
     )
     parser.add_argument(
+        "--reference-override",
+        action="append",
+        default=[],
+        help="a Hydra override for the teacher's gen-reference run",
+    )
+    parser.add_argument(
         "--reuse", action="store_true", help="keep runs and evaluations already in --out"
     )
     parser.add_argument(
@@ -229,6 +236,7 @@ def main() -> None:
             f"seed={args.seed}",
             f"controller={args.teacher}",
             f"sim={args.sim}",
+            *args.reference_override,
         )
         timing.write_text(json.dumps({"wall_s": teacher_wall}))
     recorded = json.loads(timing.read_text())["wall_s"] if timing.is_file() else None
@@ -306,6 +314,7 @@ def main() -> None:
         "benchmark": "learning",
         "budget": args.budget,
         "overrides": args.override,
+        "reference_overrides": args.reference_override,
         "teacher": args.teacher,
         "experiment": args.experiment,
         "sim": args.sim,
