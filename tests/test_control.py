@@ -244,3 +244,21 @@ def test_a_scheduled_period_quickens_the_step_at_speed():
     np.testing.assert_allclose(rates["trot_omni"][5:], 1 / 0.5)
     np.testing.assert_allclose(rates["trot_omni_quick"][5:100], 1 / 0.5)  # below slow_speed
     np.testing.assert_allclose(rates["trot_omni_quick"][-10:], 1 / 0.4)
+
+
+def test_swing_path_derivatives_go_the_short_way_round_the_ik_wrap():
+    """A hip folded past pi (a collapsed robot's swing path) wraps its IK angle; the feed-forward's
+    differences must not read that as a 2 pi step in one control step."""
+    from gcpo_cli.control.trot import _path_derivatives
+
+    dt, speed = 0.0025, 2.0  # rad/s along the path
+    q = np.full((1, 12), np.pi - 0.001)
+    before, after = q - speed * dt, q + speed * dt
+    after = (after + np.pi) % (2 * np.pi) - np.pi  # wrapped by the IK, as in leg_ik
+    qd, qdd = _path_derivatives(q, before, after, dt)
+    np.testing.assert_allclose(qd, speed, rtol=1e-6)
+    np.testing.assert_allclose(qdd, 0.0, atol=1e-3)
+    plain = np.zeros((1, 12))  # and away from the wrap, the plain central differences
+    qd, qdd = _path_derivatives(plain, plain - 0.01, plain + 0.03, dt)
+    np.testing.assert_allclose(qd, 0.04 / (2 * dt), rtol=1e-12)
+    np.testing.assert_allclose(qdd, 0.02 / dt**2, rtol=1e-12)

@@ -80,6 +80,24 @@ def _rp_matrix(rpy: np.ndarray) -> np.ndarray:
     return m
 
 
+def _path_derivatives(
+    q: np.ndarray, before: np.ndarray, after: np.ndarray, dt: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The joint speed and acceleration of a path through ``before``, ``q``, ``after`` (central
+    differences one step ``dt`` apart). The IK's angles are wrapped to [-pi, pi]: where a step
+    crosses the wrap (a robot collapsed onto its knees, feet far off their reach, with a swing
+    path folding a hip past pi; measured under the paper's randomisation), the difference is
+    taken the short way round, not as ~2 pi / dt^2 (targets of 1,400 rad went to the drives)."""
+    qd, qdd = (after - before) / (2 * dt), (after - 2 * q + before) / dt**2
+    ahead, back = after - q, before - q
+    crossed = (np.abs(ahead) > np.pi) | (np.abs(back) > np.pi)
+    if np.any(crossed):
+        ahead, back = (ahead + np.pi) % (2 * np.pi) - np.pi, (back + np.pi) % (2 * np.pi) - np.pi
+        qd = np.where(crossed, (ahead - back) / (2 * dt), qd)
+        qdd = np.where(crossed, (ahead + back) / dt**2, qdd)
+    return qd, qdd
+
+
 def _yaw_step(xy: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Rotate (N, 4, 2) points about z by (N,) angles."""
     c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
@@ -97,8 +115,10 @@ class TrotController:
         kp: float,
         params: TrotParams,
         kd: float = 0.0,
+        torque_limit: float = np.inf,
     ) -> None:
         self.robot, self.dt, self.kp, self.kd = robot, dt, kp, kd
+        self.torque_limit = torque_limit  # N m: the most a feed-forward may ask of a drive
         self.p = params
         self.balance = BalanceParams.of(params.balance)
         self.inertia = body_inertia(robot)
@@ -127,7 +147,9 @@ class TrotController:
         """The trot on ``env_cfg``'s robot and drive gains (k_p, k_d), acting every ``dt``
         seconds (the environment's control step unless given)."""
         dt = env_cfg.control_dt if dt is None else dt
-        return cls(env_cfg.robot, num_envs, dt, env_cfg.kp, params, env_cfg.kd)
+        return cls(
+            env_cfg.robot, num_envs, dt, env_cfg.kp, params, env_cfg.kd, env_cfg.torque_limit
+        )
 
     def reset(self, env_ids: np.ndarray) -> None:
         self.phase[env_ids] = 0.0
@@ -255,11 +277,12 @@ class TrotController:
                 )
                 for k in (-1.0, 1.0)
             ]
-            qd = (near[1] - near[0]) / (2 * dt)  # the path's joint speed and acceleration
-            qdd = (near[1] - 2 * q + near[0]) / dt**2
-            offset = (
-                np.tile(np.asarray(p.swing_inertia, dtype=float), 4) * qdd + self.kd * qd
-            ) / self.kp
+            qd, qdd = _path_derivatives(q, near[0], near[1], dt)
+            torque = np.tile(np.asarray(p.swing_inertia, dtype=float), 4) * qdd + self.kd * qd
+            # within what the drive can give: where the path runs through the IK's edge of reach
+            # (a collapsed robot, measured under the paper's randomisation) its differences
+            # asked 40,000-200,000 rad/s^2, and 5-30 rad targets went to the drives
+            offset = np.clip(torque, -self.torque_limit, self.torque_limit) / self.kp
             if p.swing_feedforward_fade > 0:
                 fade = np.clip(np.minimum(s, 1.0 - s) / p.swing_feedforward_fade, 0.0, 1.0)
                 swinging = swinging * np.repeat(fade, 3, axis=1)
