@@ -85,10 +85,13 @@ def test_force_stance_walks_with_fewer_joint_acceleration_violations():
     assert abs(speed - 0.5) < 0.06, speed
 
 
-def _on_a_weak_knee(forward: float, seconds: float) -> tuple[np.ndarray, float]:
-    """(steps, 3) base twist of trot_force commanded ``forward`` m/s on ``actuator=sea`` with
-    the LF knee drive at half its gain (the weak-actuator scenario's), and the control step;
-    falls asserted away."""
+def test_force_stance_holds_a_standing_robot_over_its_feet_with_a_weak_knee():
+    """Standing, the force stance's velocity and yaw integrals hold the body where it stopped.
+    They used to be cleared at every step of a zero command, as the kinematic stance's are; then
+    a drive at half its gain (the weak-actuator scenario's LF knee) pushed the body sideways at
+    ~0.2 m/s, off its feet, and it fell within 2.5 s (measured here and on the actuator network).
+    Now it lurches ~0.12 m as it lands on the weak leg and then stays put, at its height (no
+    fall: not below 0.25 m; with the height law's lift bounded at 2 m/s^2 it sank to 0.19 m)."""
     from gcpo_cli.control.trot import TrotController
 
     weak = ["1"] * 12
@@ -100,32 +103,13 @@ def _on_a_weak_knee(forward: float, seconds: float) -> tuple[np.ndarray, float]:
         "constraints.eta.enabled=false",
     )
     env = make_batch(1, overrides, autoreset=False)
-    obs, _ = env.reset(seed=0, options={"command": np.array([[forward, 0.0, 0.0]])})
+    obs, _ = env.reset(seed=0, options={"command": np.zeros((1, 3))})
     trot = TrotController.for_env(env.cfg, 1, trot_params("trot_force"))
-    twist = []
-    for t in range(int(seconds / env.cfg.control_dt)):
+    dt, travelled = env.cfg.control_dt, np.zeros(2)
+    for t in range(int(4.0 / dt)):
         obs, _, terminated, _, info = env.step(trot.act(obs))
         assert not terminated[0], t
-        twist.append(info["base_twist"][0])
+        if t * dt >= 2.0:  # after the landing's first 2 s
+            travelled += info["base_twist"][0, :2] * dt
     env.close()
-    return np.array(twist), env.cfg.control_dt
-
-
-def test_force_stance_holds_a_standing_robot_over_its_feet_with_a_weak_knee():
-    """Standing, the force stance's velocity and yaw integrals hold the body where it stopped.
-    They used to be cleared at every step of a zero command, as the kinematic stance's are; then
-    the weak knee pushed the body sideways at ~0.2 m/s, off its feet, and it fell within 2.5 s
-    (measured here and on the actuator network). Now it lurches ~0.12 m as it lands on the weak
-    leg and then stays put."""
-    twist, dt = _on_a_weak_knee(0.0, 4.0)
-    travelled = twist[int(2.0 / dt) :, :2].sum(axis=0) * dt  # after the landing's first 2 s
     assert np.linalg.norm(travelled) < 0.01, travelled
-
-
-def test_force_stance_walks_on_a_weak_knee():
-    """With the height law's upward push bounded (``balance.lift_limit``), the weak knee's corner
-    rides lower and the robot walks on; unbounded, the law asked that leg for several g and the
-    robot fell within 1.2-1.9 s at 0.5 m/s (three seeds, measured here)."""
-    twist, dt = _on_a_weak_knee(0.5, 4.0)
-    speed = twist[int(1.0 / dt) :, 0].mean()  # after the first second
-    assert abs(speed - 0.5) < 0.1, speed

@@ -84,10 +84,6 @@ touchdown_depth: 0.0       # m: the swing path ends this far below the ground (s
 balance:                   # stance_mode force only: the body's PD laws, as accelerations
   height_gain: 250.0       # 1/s^2 per m
   height_damping: 25.0     # 1/s
-  lift_limit: 2.0          # m/s^2, the height law's upward push at most (beyond the weight):
-                           # unbounded, one knee drive at half its gain threw the robot in every
-                           # episode (the weak-actuator scenario); at 2 it walks on it, and the
-                           # nominal gait never asks more (BENCHMARKS.md "Reference controller")
   attitude_gain: 250.0     # 1/s^2 per rad (roll, pitch)
   attitude_damping: 25.0   # 1/s
   velocity_gain: 2.0       # 1/s, planar

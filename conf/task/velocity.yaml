@@ -9,5 +9,7 @@ command:
 command_axes: all         # all: uniform in the box; one: one axis drawn, the others 0
 initial_joint_noise: 0.05 # rad, uniform, around the nominal pose
 fall:                     # always on (not a paper term): ends episodes that η does not catch
-  min_base_height: 0.15   # m
+  min_base_height: 0.25   # m (it stands at 0.445): a robot down on its knees is fallen. At
+                          # 0.15 the trot, collapsed at torque scale ~0.5, lay at 0.15-0.20 m
+                          # uncounted on 14 % of a randomised recording's steps (measured)
   max_tilt: 1.2           # rad, roll or pitch

@@ -41,7 +41,6 @@ class BalanceParams:
 
     height_gain: float  # 1/s^2: vertical acceleration per m of height error
     height_damping: float  # 1/s: per m/s of vertical speed
-    lift_limit: float  # m/s^2: the height law's upward acceleration, beyond the weight, at most
     attitude_gain: float  # 1/s^2: roll/pitch angular acceleration per rad
     attitude_damping: float  # 1/s: per rad/s of roll/pitch rate
     velocity_gain: float  # 1/s: planar acceleration per m/s of velocity error
@@ -96,10 +95,7 @@ def body_wrench(
     wrench = np.zeros((len(heave), 6))
     accel = b.velocity_gain * velocity_error + b.velocity_integral * velocity_integral
     wrench[:, :2] = mass * accel
-    # bounded upwards: a drive that falls short (a weak knee) sinks its corner, and an unbounded
-    # law then asks that leg for several g, which its other drives push in the wrong direction
-    lift = np.minimum(b.height_gain * height_error - b.height_damping * heave, b.lift_limit)
-    wrench[:, 2] = mass * (gravity + lift)
+    wrench[:, 2] = mass * (gravity + b.height_gain * height_error - b.height_damping * heave)
     turn = -(b.attitude_gain * rpy[:, :2] + b.attitude_damping * omega[:, :2])
     wrench[:, 3:5] = inertia[:2] * turn
     wrench[:, 5] = inertia[2] * (b.yaw_gain * yaw_rate_error + b.yaw_integral * yaw_integral)
