@@ -35,6 +35,30 @@ def test_forces_make_the_wrench_and_follow_the_load_shares(default_cfg):
     np.testing.assert_allclose(force[2, [0, 3], 2], 150.0, rtol=1e-3)  # a diagonal pair
 
 
+def test_torque_weighting_unloads_the_joints_and_makes_the_same_wrench(default_cfg):
+    """On a diagonal pair the weight leaves a squeeze along the diagonal free. The force cost
+    takes none of it; the joint-torque cost takes the squeeze that lowers the legs' torques."""
+    from gcpo_cli.robot.kinematics import Geometry, foot_jacobians
+
+    robot = default_cfg.robot
+    feet = robot.nominal_feet[None]
+    jac = foot_jacobians(Geometry.of([robot]), robot.nominal_q[None])  # level robot: one frame
+    wrench = np.array([[0.0, 0.0, 300.0, 0.0, 0.0, 0.0]])
+    share = np.array([[0.5, 0.0, 0.0, 0.5]])  # LF and RH down
+    b = _balance(friction=1.0, regularisation=1e-4)  # the wrench made to ~0.01 %
+    by_force = distribute(b, wrench, feet, share)
+    by_torque = distribute(dataclasses.replace(b, torque_weighting=0.05), wrench, feet, share, jac)
+    for force in (by_force, by_torque):
+        np.testing.assert_allclose(_grasp_wrench(force, feet), wrench, atol=0.1)
+
+    def torques(force: np.ndarray) -> np.ndarray:
+        return np.einsum("nlcj,nlc->nlj", jac, force)
+
+    assert np.sum(torques(by_torque) ** 2) < 0.5 * np.sum(torques(by_force) ** 2)
+    assert np.abs(by_torque[0, [0, 3], :2]).max() > 1.0  # it squeezes; the force cost does not
+    np.testing.assert_allclose(by_force[0, [0, 3], :2], 0.0, atol=1.0)
+
+
 def test_tangential_forces_stay_in_the_friction_cone(default_cfg, rng):
     feet = np.tile(default_cfg.robot.nominal_feet, (8, 1, 1))
     wrench = rng.normal(0.0, 200.0, (8, 6))
@@ -113,3 +137,32 @@ def test_force_stance_holds_a_standing_robot_over_its_feet_with_a_weak_knee():
             travelled += info["base_twist"][0, :2] * dt
     env.close()
     assert np.linalg.norm(travelled) < 0.01, travelled
+
+
+def test_torque_weighted_stance_walks_on_a_weak_knee_at_its_height():
+    """controller=trot_force_torque with the LF knee drive at half its gain walks 0.5 m/s at its
+    standing height. trot_force sinks there and falls within 2 s (measured here), and with a
+    bound on its height law it crawled on at 0.19-0.22 m (the fall test was at 0.15 m then)."""
+    from gcpo_cli.control.trot import TrotController
+
+    weak = ["1"] * 12
+    weak[2] = "0.5"  # LF_KFE
+    overrides = (
+        "actuator=sea",
+        f"+actuator.position_gain_scale=[{','.join(weak)}]",
+        "task.max_episode_steps=5000",
+        "constraints.eta.enabled=false",
+    )
+    env = make_batch(1, overrides, autoreset=False)
+    obs, _ = env.reset(seed=0, options={"command": np.array([[0.5, 0.0, 0.0]])})
+    trot = TrotController.for_env(env.cfg, 1, trot_params("trot_force_torque"))
+    speed, height = [], []
+    for t in range(int(4.0 / env.cfg.control_dt)):
+        obs, _, terminated, _, info = env.step(trot.act(obs))
+        assert not terminated[0], t
+        if t * env.cfg.control_dt >= 1.0:
+            speed.append(info["base_twist"][0, 0])
+            height.append(obs[0, 0])
+    env.close()
+    assert abs(np.mean(speed) - 0.5) < 0.1, np.mean(speed)
+    assert min(height) > 0.4, min(height)

@@ -96,6 +96,11 @@ balance:                   # stance_mode force only: the body's PD laws, as acce
   damping_compensation: 1.0  # share of the drive's damping k_d qd fed forward in stance
   unload_lead: 0.0         # s: the load reaches zero this long before lift-off
   regularisation: 0.01     # the cost of a foot's force, over its load share (balance.py)
+  torque_weighting: null   # null: that cost on the force; lambda: on the joint torques it takes,
+                           # plus lambda of the force (balance.distribute). 0.05: the stance
+                           # knees at 15-20 N m instead of 25-31, walks at torque scale 0.75
+                           # (0 falls, 25 without), but kappa qdd 6.8 / 13.1 % at 0.5 / 0.8 m/s
+                           # against 4.0 / 9.8 (BENCHMARKS.md "Reference controller")
 centring_gain: 0.5         # touchdown shifted sideways against the measured mean lateral offset
                            # of all four feet from nominal: without it the feet are left behind
                            # in lateral walking and leave the eta region (1.0: falls at 0.8 m/s)

@@ -52,6 +52,7 @@ class BalanceParams:
     damping_compensation: float  # share of the drive's damping k_d qd fed forward in stance
     unload_lead: float  # s: a stance foot's load reaches zero this long before its lift-off
     regularisation: float  # e: the cost of a foot's force per unit of 1 / its load share
+    torque_weighting: float | None  # None: that cost on |f|; else on |J^T f|, plus this of |f|
 
     @classmethod
     def of(cls, group: Mapping) -> BalanceParams:
@@ -103,18 +104,27 @@ def body_wrench(
 
 
 def distribute(
-    b: BalanceParams, wrench: np.ndarray, feet: np.ndarray, share: np.ndarray
+    b: BalanceParams,
+    wrench: np.ndarray,
+    feet: np.ndarray,
+    share: np.ndarray,
+    jacobians: np.ndarray | None = None,
 ) -> np.ndarray:
     """(N, 4, 3) ground forces on the feet at ``feet`` (N, 4, 3, relative to the base, the
     wrench's frame) that make ``wrench`` (N, 6) as nearly as they can, each foot's force costing
     in inverse proportion to its ``share`` (N, 4) of the load:
 
-        min_f |A f - w|^2 + e sum_i |f_i|^2 / share_i,
+        min_f |A f - w|^2 + e sum_i f_i^T M_i f_i / share_i,
 
-    so a foot's force fades with its share and is zero in swing. (A least-norm split, f = W A^T
-    (A W A^T)^-1 w, asked an unloading foot for the moment its diagonal pair cannot make about
-    its own line: 40 N at 5 % of the load, measured, and a knee torque jump at lift-off.) Then
-    the normal force is kept >= 0 and the tangential within the friction cone."""
+    so a foot's force fades with its share and is zero in swing. M_i is the identity, or with
+    ``b.torque_weighting`` = lambda and the legs' ``jacobians`` (N, 4, 3, 3: foot coordinates in
+    the wrench's frame by joints) J_i J_i^T / (tr / 3) + lambda I: the cost of the joint torques
+    the force takes. On two diagonal feet the wrench leaves a squeeze along the diagonal free, and
+    the identity chose none of it; the torque cost chooses the squeeze that unloads the knees
+    (the stance knees at 0.5 m/s: 25-31 N m, 15-20 with lambda 0.05, measured). (A least-norm
+    split, f = W A^T (A W A^T)^-1 w, asked an unloading foot for the moment its diagonal pair
+    cannot make about its own line: 40 N at 5 % of the load, measured, and a knee torque jump at
+    lift-off.) Then the normal force is kept >= 0 and the tangential within the friction cone."""
     n = len(wrench)
     grasp = np.zeros((n, 6, 4, 3))  # the wrench of a unit force at each foot
     eye = np.eye(3)
@@ -127,7 +137,17 @@ def distribute(
     target[:, 3:] /= _MOMENT_ARM
     weight = np.repeat(share, 3, axis=1)
     cost = np.where(weight > 0, b.regularisation / np.maximum(weight, 1e-12), 1e9)
-    system = np.einsum("nji,njk->nik", grasp, grasp) + cost[:, :, None] * np.eye(12)
+    metric = np.broadcast_to(np.eye(3), (n, 4, 3, 3))
+    if b.torque_weighting is not None:
+        if jacobians is None:
+            raise ValueError("distribute: torque_weighting needs the legs' Jacobians")
+        metric = np.einsum("nlkj,nlmj->nlkm", jacobians, jacobians)
+        metric = metric / (np.trace(metric, axis1=2, axis2=3)[..., None, None] / 3)
+        metric = metric + b.torque_weighting * np.eye(3)
+    blocks = np.zeros((n, 4, 3, 4, 3))
+    for leg in range(4):
+        blocks[:, leg, :, leg, :] = metric[:, leg]
+    system = np.einsum("nji,njk->nik", grasp, grasp) + cost[:, :, None] * blocks.reshape(n, 12, 12)
     rhs = np.einsum("nji,nj->ni", grasp, target)
     force = np.linalg.solve(system, rhs[..., None])[..., 0].reshape(n, 4, 3)
     force[share <= 0] = 0.0  # a swing foot carries nothing, not a 1e-9 share of it

@@ -332,9 +332,11 @@ class TrotController:
             error[:, 2],
             self.f_int[:, 1],
         )
-        force = distribute(b, wrench, self.feet, share)
+        jacobians = foot_jacobians(self.geometry, q)  # base frame
+        levelled = np.einsum("nkc,nlcj->nlkj", to_level, jacobians)  # the wrench's frame
+        force = distribute(b, wrench, self.feet, share, levelled)
         force = np.einsum("nji,nkj->nki", to_level, force)  # into the base frame
-        tau = -np.einsum("nlcj,nlc->nlj", foot_jacobians(self.geometry, q), force)
+        tau = -np.einsum("nlcj,nlc->nlj", jacobians, force)
         return torque_targets(
             q,
             qd * np.repeat(load, 3, axis=1),  # none at lift-off: the swing path starts at the

@@ -1,0 +1,14 @@
+# trot_force with the stance forces shared by the joint torques they take, not by their size
+# (balance.torque_weighting, gcpo_cli/control/balance.py distribute): on a diagonal pair the free
+# squeeze along the diagonal is spent unloading the knees, which trot_force runs at 25-31 N m of
+# the drives' 35 (15-20 here, 0.5 m/s on the network). Measured (BENCHMARKS.md "Reference
+# controller", third session of 2026-12-18): the LF knee at half its gain walks at 0.5 m/s at
+# full height (trot_force: 27 falls in scenario=weak_actuator), torque scale 0.75 walks
+# (trot_force: 25 falls in 2 x 5 s), 7 falls under the paper's full randomisation (66); the
+# price is kappa qdd at speed (6.8 / 13.1 % at 0.5 / 0.8 m/s against 4.0 / 9.8).
+defaults:
+  - trot_force
+  - _self_
+
+balance:
+  torque_weighting: 0.05
