@@ -109,6 +109,32 @@ def test_force_stance_walks_with_fewer_joint_acceleration_violations():
     assert abs(speed - 0.5) < 0.06, speed
 
 
+def _on_a_weak_knee(option: str, forward: float, seconds: float) -> tuple[np.ndarray, float]:
+    """(steps, 4) base twist (3) and height of the trot ``option`` commanded ``forward`` m/s on
+    ``actuator=sea`` with the LF knee drive at half its gain (the weak-actuator scenario's), and
+    the control step; falls (below 0.25 m, or tilted) asserted away."""
+    from gcpo_cli.control.trot import TrotController
+
+    weak = ["1"] * 12
+    weak[2] = "0.5"  # LF_KFE
+    overrides = (
+        "actuator=sea",
+        f"+actuator.position_gain_scale=[{','.join(weak)}]",
+        "task.max_episode_steps=5000",
+        "constraints.eta.enabled=false",
+    )
+    env = make_batch(1, overrides, autoreset=False)
+    obs, _ = env.reset(seed=0, options={"command": np.array([[forward, 0.0, 0.0]])})
+    trot = TrotController.for_env(env.cfg, 1, trot_params(option))
+    trace = []
+    for t in range(int(seconds / env.cfg.control_dt)):
+        obs, _, terminated, _, info = env.step(trot.act(obs))
+        assert not terminated[0], t
+        trace.append([*info["base_twist"][0], obs[0, 0]])
+    env.close()
+    return np.array(trace), env.cfg.control_dt
+
+
 def test_force_stance_holds_a_standing_robot_over_its_feet_with_a_weak_knee():
     """Standing, the force stance's velocity and yaw integrals hold the body where it stopped.
     They used to be cleared at every step of a zero command, as the kinematic stance's are; then
@@ -116,26 +142,8 @@ def test_force_stance_holds_a_standing_robot_over_its_feet_with_a_weak_knee():
     ~0.2 m/s, off its feet, and it fell within 2.5 s (measured here and on the actuator network).
     Now it lurches ~0.12 m as it lands on the weak leg and then stays put, at its height (no
     fall: not below 0.25 m; with the height law's lift bounded at 2 m/s^2 it sank to 0.19 m)."""
-    from gcpo_cli.control.trot import TrotController
-
-    weak = ["1"] * 12
-    weak[2] = "0.5"  # LF_KFE
-    overrides = (
-        "actuator=sea",
-        f"+actuator.position_gain_scale=[{','.join(weak)}]",
-        "task.max_episode_steps=5000",
-        "constraints.eta.enabled=false",
-    )
-    env = make_batch(1, overrides, autoreset=False)
-    obs, _ = env.reset(seed=0, options={"command": np.zeros((1, 3))})
-    trot = TrotController.for_env(env.cfg, 1, trot_params("trot_force"))
-    dt, travelled = env.cfg.control_dt, np.zeros(2)
-    for t in range(int(4.0 / dt)):
-        obs, _, terminated, _, info = env.step(trot.act(obs))
-        assert not terminated[0], t
-        if t * dt >= 2.0:  # after the landing's first 2 s
-            travelled += info["base_twist"][0, :2] * dt
-    env.close()
+    trace, dt = _on_a_weak_knee("trot_force", 0.0, 4.0)
+    travelled = trace[int(2.0 / dt) :, :2].sum(axis=0) * dt  # after the landing's first 2 s
     assert np.linalg.norm(travelled) < 0.01, travelled
 
 
@@ -143,26 +151,7 @@ def test_torque_weighted_stance_walks_on_a_weak_knee_at_its_height():
     """controller=trot_force_torque with the LF knee drive at half its gain walks 0.5 m/s at its
     standing height. trot_force sinks there and falls within 2 s (measured here), and with a
     bound on its height law it crawled on at 0.19-0.22 m (the fall test was at 0.15 m then)."""
-    from gcpo_cli.control.trot import TrotController
-
-    weak = ["1"] * 12
-    weak[2] = "0.5"  # LF_KFE
-    overrides = (
-        "actuator=sea",
-        f"+actuator.position_gain_scale=[{','.join(weak)}]",
-        "task.max_episode_steps=5000",
-        "constraints.eta.enabled=false",
-    )
-    env = make_batch(1, overrides, autoreset=False)
-    obs, _ = env.reset(seed=0, options={"command": np.array([[0.5, 0.0, 0.0]])})
-    trot = TrotController.for_env(env.cfg, 1, trot_params("trot_force_torque"))
-    speed, height = [], []
-    for t in range(int(4.0 / env.cfg.control_dt)):
-        obs, _, terminated, _, info = env.step(trot.act(obs))
-        assert not terminated[0], t
-        if t * env.cfg.control_dt >= 1.0:
-            speed.append(info["base_twist"][0, 0])
-            height.append(obs[0, 0])
-    env.close()
-    assert abs(np.mean(speed) - 0.5) < 0.1, np.mean(speed)
-    assert min(height) > 0.4, min(height)
+    trace, dt = _on_a_weak_knee("trot_force_torque", 0.5, 4.0)
+    walked = trace[int(1.0 / dt) :]  # after the first second
+    assert abs(walked[:, 0].mean() - 0.5) < 0.1, walked[:, 0].mean()
+    assert walked[:, 3].min() > 0.4, walked[:, 3].min()
