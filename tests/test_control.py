@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gcpo_cli.control.ik import leg_ik
+from gcpo_cli.control.ik import joint_path_derivatives, leg_ik
 from gcpo_cli.env.layout import obs_slices
 from gcpo_cli.robot.kinematics import Geometry, foot_jacobians, legs
 from tests.conftest import make_batch, trot_batch, trot_params
@@ -54,7 +54,7 @@ def _trot_with(cfg, **params):
     return TrotController(cfg.robot, 2, cfg.control_dt, 48.0, trot_params(**params))
 
 
-def _path_derivatives(trot, s, liftoff, ground, touchdown):
+def path_derivatives(trot, s, liftoff, ground, touchdown):
     """The swing path at phases ``s`` and its first and second derivatives in ``s``."""
     stance = np.zeros((1, 4), dtype=bool)
     h = 1e-4
@@ -75,19 +75,19 @@ def test_smooth_swing_path_has_smooth_ends_and_reaches_the_clearance(default_cfg
     smooth, cosine = (_trot_with(default_cfg, swing_profile=p) for p in ("smooth", "cosine"))
     floor = -smooth._foot_centre_height
     for s, end in ((0.0, liftoff), (1.0, touchdown)):
-        path, speed, accel = _path_derivatives(smooth, s, liftoff, ground, touchdown)
+        path, speed, accel = path_derivatives(smooth, s, liftoff, ground, touchdown)
         np.testing.assert_allclose(path[..., :2], end, atol=1e-12)
         np.testing.assert_allclose(path[..., 2], floor, atol=1e-12)
         np.testing.assert_allclose(speed[..., :2], ground, atol=1e-6)
         np.testing.assert_allclose(speed[..., 2], 0.0, atol=1e-6)
         np.testing.assert_allclose(accel, 0.0, atol=1e-3)
-        old = _path_derivatives(cosine, s, liftoff, ground, touchdown)[2]
+        old = path_derivatives(cosine, s, liftoff, ground, touchdown)[2]
         assert np.abs(old[..., 2]).min() > 0.9 * 2 * np.pi**2 * cosine.p.clearance
         assert np.abs(old[..., :2]).max() > 0.1
-    path = _path_derivatives(smooth, 0.5, liftoff, ground, touchdown)[0]
+    path = path_derivatives(smooth, 0.5, liftoff, ground, touchdown)[0]
     np.testing.assert_allclose(path[..., 2], floor + smooth.p.clearance, atol=1e-12)
     phases = np.linspace(0.0, 1.0, 201)
-    heights = [_path_derivatives(smooth, x, liftoff, ground, touchdown)[0][0, 0, 2] for x in phases]
+    heights = [path_derivatives(smooth, x, liftoff, ground, touchdown)[0][0, 0, 2] for x in phases]
     assert max(heights) <= floor + smooth.p.clearance + 1e-12 and min(heights) >= floor - 1e-12
 
 
@@ -102,12 +102,12 @@ def test_every_swing_profile_leaves_and_meets_the_ground_at_the_stance_speed(def
         trot = _trot_with(default_cfg, swing_profile=profile)
         floor = -trot._foot_centre_height
         for s, end in ((0.0, liftoff), (1.0, touchdown)):
-            path, speed, _ = _path_derivatives(trot, s, liftoff, ground, touchdown)
+            path, speed, _ = path_derivatives(trot, s, liftoff, ground, touchdown)
             np.testing.assert_allclose(path[..., :2], end, atol=1e-12, err_msg=profile)
             np.testing.assert_allclose(path[..., 2], floor, atol=1e-12, err_msg=profile)
             np.testing.assert_allclose(speed[..., :2], ground, atol=1e-6, err_msg=profile)
             np.testing.assert_allclose(speed[..., 2], 0.0, atol=1e-6, err_msg=profile)
-        path = _path_derivatives(trot, 0.5, liftoff, ground, touchdown)[0]
+        path = path_derivatives(trot, 0.5, liftoff, ground, touchdown)[0]
         np.testing.assert_allclose(path[..., 2], floor + trot.p.clearance, atol=1e-12)
 
 
@@ -249,16 +249,14 @@ def test_a_scheduled_period_quickens_the_step_at_speed():
 def test_swing_path_derivatives_go_the_short_way_round_the_ik_wrap():
     """A hip folded past pi (a collapsed robot's swing path) wraps its IK angle; the feed-forward's
     differences must not read that as a 2 pi step in one control step."""
-    from gcpo_cli.control.trot import _path_derivatives
-
     dt, speed = 0.0025, 2.0  # rad/s along the path
     q = np.full((1, 12), np.pi - 0.001)
     before, after = q - speed * dt, q + speed * dt
     after = (after + np.pi) % (2 * np.pi) - np.pi  # wrapped by the IK, as in leg_ik
-    qd, qdd = _path_derivatives(q, before, after, dt)
+    qd, qdd = joint_path_derivatives(q, before, after, dt)
     np.testing.assert_allclose(qd, speed, rtol=1e-6)
     np.testing.assert_allclose(qdd, 0.0, atol=1e-3)
     plain = np.zeros((1, 12))  # and away from the wrap, the plain central differences
-    qd, qdd = _path_derivatives(plain, plain - 0.01, plain + 0.03, dt)
+    qd, qdd = joint_path_derivatives(plain, plain - 0.01, plain + 0.03, dt)
     np.testing.assert_allclose(qd, 0.04 / (2 * dt), rtol=1e-12)
     np.testing.assert_allclose(qdd, 0.02 / dt**2, rtol=1e-12)

@@ -62,3 +62,21 @@ def leg_ik(robot: RobotDescription, feet: np.ndarray) -> np.ndarray:
     hfe = np.angle(k + np.exp(-1j * kfe) * f) - np.angle(target)
     q = np.stack([haa, (hfe + np.pi) % (2 * np.pi) - np.pi, kfe], axis=2)
     return q.reshape(n, 12)
+
+
+def joint_path_derivatives(
+    q: np.ndarray, before: np.ndarray, after: np.ndarray, dt: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The joint speed and acceleration of a path through ``before``, ``q``, ``after`` (central
+    differences one step ``dt`` apart). The IK's angles are wrapped to [-pi, pi]: where a step
+    crosses the wrap (a robot collapsed onto its knees, feet far off their reach, with a swing
+    path folding a hip past pi; measured under the paper's randomisation), the difference is
+    taken the short way round, not as ~2 pi / dt^2 (targets of 1,400 rad went to the drives)."""
+    qd, qdd = (after - before) / (2 * dt), (after - 2 * q + before) / dt**2
+    ahead, back = after - q, before - q
+    crossed = (np.abs(ahead) > np.pi) | (np.abs(back) > np.pi)
+    if np.any(crossed):
+        ahead, back = (ahead + np.pi) % (2 * np.pi) - np.pi, (back + np.pi) % (2 * np.pi) - np.pi
+        qd = np.where(crossed, (ahead - back) / (2 * dt), qd)
+        qdd = np.where(crossed, (ahead + back) / dt**2, qdd)
+    return qd, qdd

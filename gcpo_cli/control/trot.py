@@ -53,7 +53,7 @@ from gcpo_cli.control.balance import (
     distribute,
     torque_targets,
 )
-from gcpo_cli.control.ik import leg_ik
+from gcpo_cli.control.ik import joint_path_derivatives, leg_ik
 from gcpo_cli.control.swing import LIFTS, XY_PATHS
 from gcpo_cli.control.trot_params import SWING_PROFILES, TrotParams
 from gcpo_cli.env.layout import obs_slices
@@ -78,24 +78,6 @@ def _rp_matrix(rpy: np.ndarray) -> np.ndarray:
     m[:, 1, 1], m[:, 1, 2] = cr, -sr
     m[:, 2, 0], m[:, 2, 1], m[:, 2, 2] = -sp, cp * sr, cp * cr
     return m
-
-
-def _path_derivatives(
-    q: np.ndarray, before: np.ndarray, after: np.ndarray, dt: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """The joint speed and acceleration of a path through ``before``, ``q``, ``after`` (central
-    differences one step ``dt`` apart). The IK's angles are wrapped to [-pi, pi]: where a step
-    crosses the wrap (a robot collapsed onto its knees, feet far off their reach, with a swing
-    path folding a hip past pi; measured under the paper's randomisation), the difference is
-    taken the short way round, not as ~2 pi / dt^2 (targets of 1,400 rad went to the drives)."""
-    qd, qdd = (after - before) / (2 * dt), (after - 2 * q + before) / dt**2
-    ahead, back = after - q, before - q
-    crossed = (np.abs(ahead) > np.pi) | (np.abs(back) > np.pi)
-    if np.any(crossed):
-        ahead, back = (ahead + np.pi) % (2 * np.pi) - np.pi, (back + np.pi) % (2 * np.pi) - np.pi
-        qd = np.where(crossed, (ahead - back) / (2 * dt), qd)
-        qdd = np.where(crossed, (ahead + back) / dt**2, qdd)
-    return qd, qdd
 
 
 def _yaw_step(xy: np.ndarray, angle: np.ndarray) -> np.ndarray:
@@ -277,7 +259,7 @@ class TrotController:
                 )
                 for k in (-1.0, 1.0)
             ]
-            qd, qdd = _path_derivatives(q, near[0], near[1], dt)
+            qd, qdd = joint_path_derivatives(q, near[0], near[1], dt)
             torque = np.tile(np.asarray(p.swing_inertia, dtype=float), 4) * qdd + self.kd * qd
             # within what the drive can give: where the path runs through the IK's edge of reach
             # (a collapsed robot, measured under the paper's randomisation) its differences
