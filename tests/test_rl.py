@@ -615,6 +615,28 @@ def test_hcppo_recovery_weights_exactly_the_hard_constraints_pi_k_breaks():
     assert stats["zeta_zmp"] == 0.0  # not a hard constraint (the paper leaves ZMP out of hCPPO)
 
 
+def test_hcppo_exploration_std_is_set_once_at_the_phases_start_and_survives_a_resume(tmp_path):
+    t = small_trainer()
+    t.exploration = dataclasses.replace(t.exploration, hard_std=0.02)
+    t.imitation = dataclasses.replace(t.imitation, coef=1.0, floor=0.1, hard_coef=0.06)
+    acppo = t.policy_optimization("acppo", alpha=0.5)
+    assert acppo["log_std_mean"] == pytest.approx(np.log(0.1), abs=0.05)  # aCPPO: untouched
+    assert acppo["imitation_weight"] == pytest.approx(0.5)
+    with torch.no_grad():
+        t.policy.log_std += 0.3  # the set std is not the aCPPO phase's ...
+    first = t.policy_optimization("hcppo")
+    assert first["imitation_weight"] == pytest.approx(0.006)  # hard_coef x the floor
+    assert first["log_std_mean"] == pytest.approx(np.log(0.02), abs=0.05)
+    with torch.no_grad():
+        t.policy.log_std += 0.3
+    save_checkpoint(tmp_path / "h.pt", t.state_dict(), ARCH, {}, {})
+    resumed = small_trainer()
+    resumed.exploration = t.exploration
+    resumed.load_state_dict(torch.load(tmp_path / "h.pt", weights_only=True)["trainer"])
+    later = resumed.policy_optimization("hcppo")  # ... neither later nor after a resume
+    assert later["log_std_mean"] == pytest.approx(np.log(0.02) + 0.3, abs=0.05)
+
+
 def test_start_pairs_are_drawn_in_proportion_to_their_weight(rng):
     obs = rng.normal(0, 1, (1000, OBS_DIM)).astype(np.float32)
     obs[:, 0] = np.arange(1000)

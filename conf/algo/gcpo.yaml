@@ -40,10 +40,15 @@ imitation:                          # an imitation term in every RL update (rl/g
   coef: 0.0                         # the paper: coef max(alpha, floor) x the teacher's actions'
   minibatch: 1024                   # NLL under the policy (0: off, Alg. 1 as written)
   floor: 0.0                        # alpha's floor (0: no imitation in the hCPPO phase, alpha = 0)
+  hard_coef: null                   # coef in the hCPPO phase (null: coef); the term is divided
+                                    # by sigma^2: with exploration.hard_std, coef x
+                                    # (hard_std / sigma)^2 pulls the mean as hard as before
 critic_warmup: 0                    # first policy iterations that update only the critic
 exploration:                        # gcpo_cli/rl/trainer.py, Exploration
   kind: white                       # white, or ar1: noise correlated over control steps
   correlation: 0.0                  # ar1's beta = exp(-dt / tau)
+  hard_std: null                    # hCPPO: every log-std set to log(this) at the phase's start
+                                    # (null: as aCPPO left it, 0.082 at min_log_std -2.5)
 constraints:
   indicator: true                   # costs enter as violation indicators 1[C_i > 0] (README)
   zeta:                             # aCPPO penalty coefficients, per kappa term

@@ -159,9 +159,18 @@ class ImitationParams:
     coef: float
     minibatch: int
     floor: float
+    # coef in the hCPPO phase (None: coef). The term is divided by sigma^2, so with
+    # exploration.hard_std it pulls the mean (hard_std / sigma)^2 times as hard unless scaled
+    hard_coef: float | None
 
     def __post_init__(self) -> None:
         require(self.coef >= 0, "algo.imitation.coef", self.coef, ">= 0 (0: off)")
+        require(
+            self.hard_coef is None or self.hard_coef >= 0,
+            "algo.imitation.hard_coef",
+            self.hard_coef,
+            "null or >= 0",
+        )
         require(self.minibatch >= 1, "algo.imitation.minibatch", self.minibatch, ">= 1")
         require(0 <= self.floor <= 1, "algo.imitation.floor", self.floor, "in [0, 1]")
 

@@ -82,9 +82,19 @@ class Exploration:
 
     kind: str
     correlation: float  # beta of ar1
+    # hCPPO: every log-std set to log(hard_std) at the phase's first policy iteration (None: as
+    # the aCPPO phase left it). Measured (BENCHMARKS.md "Learning", ninth session of
+    # 2026-12-17): from sigma 0.082 hCPPO lost a speed in 3 of 13 evaluations, from 0.02 in none
+    hard_std: float | None
 
     def __post_init__(self) -> None:
         require(self.kind in ("white", "ar1"), "algo.exploration.kind", self.kind, "white or ar1")
+        require(
+            self.hard_std is None or self.hard_std > 0,
+            "algo.exploration.hard_std",
+            self.hard_std,
+            "null or a std > 0 (rad)",
+        )
         require(
             0 <= self.correlation < 1,
             "algo.exploration.correlation",
@@ -151,6 +161,7 @@ class Trainer:
         self.iteration = 0  # policy iterations done
         self.env_steps = 0
         self.plan_index = 0  # position in the unrolled Alg. 1 (see algorithm.plan)
+        self.hard_std_set = False  # exploration.hard_std applied (once, at hCPPO's start)
         self.obs_dim = int(env.single_observation_space.shape[0])  # 109, or a task's own state
         self.obs_names = obs_names() if self.obs_dim == OBS_DIM else ()
         n = env.num_envs
@@ -238,6 +249,10 @@ class Trainer:
     def policy_optimization(self, kind: str, alpha: float = 0.0) -> dict[str, float]:
         """Collect, then update with ``kind`` in {"ppo", "acppo", "hcppo"}; ``alpha`` is Alg. 1's
         guidance weight at this step (it scales the optional imitation term)."""
+        if kind == "hcppo" and self.exploration.hard_std is not None and not self.hard_std_set:
+            with torch.no_grad():
+                self.policy.log_std.fill_(float(np.log(self.exploration.hard_std)))
+            self.hard_std_set = True
         tick = time.perf_counter()
         stats = self.collect()
         stats["collect_s"] = time.perf_counter() - tick
@@ -273,7 +288,10 @@ class Trainer:
         actor = [*self.policy.actor.parameters(), self.policy.log_std]
         old = [p.detach().clone() for p in actor]
         warming = self.iteration < self.critic_warmup
-        weight = self.imitation.coef * max(alpha, self.imitation.floor)
+        coef = self.imitation.coef
+        if kind == "hcppo" and self.imitation.hard_coef is not None:
+            coef = self.imitation.hard_coef
+        weight = coef * max(alpha, self.imitation.floor)
         imitate = None
         if weight > 0 and self.pool is not None:
             size = self.imitation.minibatch
@@ -336,6 +354,7 @@ class Trainer:
                 "iteration": self.iteration,
                 "env_steps": self.env_steps,
                 "plan_index": self.plan_index,
+                "hard_std_set": self.hard_std_set,
             },
             "reference_left": None if self.pool is None else self.pool.state(),
         }
@@ -353,6 +372,7 @@ class Trainer:
         counters = state["counters"]
         self.iteration, self.env_steps = int(counters["iteration"]), int(counters["env_steps"])
         self.plan_index = int(counters["plan_index"])
+        self.hard_std_set = bool(counters.get("hard_std_set", False))  # older checkpoints: unset
         if self.pool is not None and state["reference_left"] is not None:
             self.pool.restore(state["reference_left"])
         self._obs = None
