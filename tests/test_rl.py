@@ -6,6 +6,7 @@ import dataclasses
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 import torch
 from conftest import configured, make_batch
@@ -25,6 +26,7 @@ from gcpo_cli.rl.guided import (
     imitation_loss,
 )
 from gcpo_cli.rl.ppo import PPOParams, backtrack, cost_surrogate, loss_terms, surrogate
+from gcpo_cli.rl.runner import Runner
 from gcpo_cli.rl.storage import Rollout, SampleBatch
 from gcpo_cli.rl.storage import make_batch as make_ppo_batch
 from gcpo_cli.rl.trainer import Curriculum, Exploration, Trainer
@@ -399,6 +401,28 @@ def test_resume_restores_everything_but_the_episodes(tmp_path):
     for pb, pc in zip(b.policy.parameters(), c.policy.parameters(), strict=True):
         torch.testing.assert_close(pb, pc, rtol=0, atol=0)
     assert b.env_steps == c.env_steps and b.reward_scale == c.reward_scale
+
+
+def test_a_kill_right_after_last_pt_leaves_every_row_it_holds_in_metrics(tmp_path):
+    """metrics.csv is written before the last.pt that holds its step, so a resume (rows before
+    the checkpoint's plan index) never has a gap; written after it, a SIGKILL between the two
+    lost a row (tests/faults/test_kill.py, measured)."""
+    killed = []
+
+    def save(name: str, state: dict) -> None:
+        save_checkpoint(tmp_path / name, state, ARCH, {}, {})
+        if name == "last.pt" and not killed:
+            killed.append(name)
+            raise KeyboardInterrupt  # the process dies right after the write
+
+    steps = plan(SCHEDULE, batch_steps=32)
+    runner = Runner(small_trainer(), steps, tmp_path, save=save, checkpoint_every=1)
+    with pytest.raises(KeyboardInterrupt):
+        runner.learn()
+    saved = torch.load(tmp_path / "last.pt", weights_only=True)["trainer"]["counters"]
+    rows = pd.read_csv(tmp_path / "metrics.csv")["plan_index"].tolist()
+    assert saved["plan_index"] >= 1 and steps[saved["plan_index"] - 1].kind != "guided"
+    assert [r for r in rows if r < saved["plan_index"]] == list(range(saved["plan_index"]))
 
 
 def test_the_cost_penalty_is_in_reward_units():

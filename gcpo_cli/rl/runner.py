@@ -153,10 +153,13 @@ class Runner:
             self.evaluation.submit(len(self.rows), t.policy)
         row["wall_s"] = self.wall_offset + time.perf_counter() - self._started
         self.rows.append(row)
-        self._checkpoints(row)
         if self.evaluation is not None:
             self._evaluated(self.evaluation.poll())
+        # the row before the last.pt that holds its step: a kill between the two then leaves a
+        # row that a resume drops (rows at or past the checkpoint's plan index), never a
+        # checkpoint past rows metrics.csv lacks (measured: a SIGKILL there lost row 11 of 12)
         self._write_metrics()
+        self._checkpoints(row)
         return row
 
     def _evaluated(self, done: list[tuple[int, dict]]) -> None:

@@ -20,6 +20,9 @@ from gcpo_cli.hydra_configs import compose
 from gcpo_cli.reference.dataset import columns, write_dataset
 from gcpo_cli.robot import JOINT_NAMES
 
+# the trot controller options on disk (conf/controller/policy.yaml is the policy's entry)
+CONTROLLERS = {p.stem for p in (Path(__file__).parents[2] / "conf/controller").glob("*.yaml")}
+CONTROLLERS.discard("policy")
 EVALUATE = ("evaluate", "debug=smoke", "actuator=pd")
 GCPO_TRAIN = ("train", "debug=smoke", "algo=gcpo", "actuator=pd")
 
@@ -211,7 +214,7 @@ CASES = {
     "render: unknown agent": (
         ("render", "debug=smoke", "actuator=pd", "render.agents=[walker]"),
         "config key 'render.agents' = 'walker': expected one of "
-        "['policy', 'trot', 'trot_force', 'trot_omni', 'trot_omni_quick']",
+        f"{['policy', *sorted(CONTROLLERS)]}",
     ),
     "render: the policy without a checkpoint": (
         ("render", "debug=smoke", "actuator=pd"),
