@@ -83,8 +83,9 @@ class Exploration:
     kind: str
     correlation: float  # beta of ar1
     # hCPPO: every log-std set to log(hard_std) at the phase's first policy iteration (None: as
-    # the aCPPO phase left it). Measured (BENCHMARKS.md "Learning", ninth session of
-    # 2026-12-17): from sigma 0.082 hCPPO lost a speed in 3 of 13 evaluations, from 0.02 in none
+    # the aCPPO phase left it). Measured (BENCHMARKS.md "Learning"): from trot_omni_quick's
+    # clone hCPPO lost a speed in 3 of 13 evaluations at sigma 0.082 and in none at 0.02; from
+    # trot_force_torque's, at 0.02 it fell in all 16
     hard_std: float | None
 
     def __post_init__(self) -> None:
