@@ -137,17 +137,18 @@ def distribute(
     target[:, 3:] /= _MOMENT_ARM
     weight = np.repeat(share, 3, axis=1)
     cost = np.where(weight > 0, b.regularisation / np.maximum(weight, 1e-12), 1e9)
-    metric = np.broadcast_to(np.eye(3), (n, 4, 3, 3))
+    blocks = np.eye(12)[None]  # M_i = I
     if b.torque_weighting is not None:
         if jacobians is None:
             raise ValueError("distribute: torque_weighting needs the legs' Jacobians")
         metric = np.einsum("nlkj,nlmj->nlkm", jacobians, jacobians)
         metric = metric / (np.trace(metric, axis1=2, axis2=3)[..., None, None] / 3)
         metric = metric + b.torque_weighting * np.eye(3)
-    blocks = np.zeros((n, 4, 3, 4, 3))
-    for leg in range(4):
-        blocks[:, leg, :, leg, :] = metric[:, leg]
-    system = np.einsum("nji,njk->nik", grasp, grasp) + cost[:, :, None] * blocks.reshape(n, 12, 12)
+        blocks = np.zeros((n, 4, 3, 4, 3))
+        for leg in range(4):
+            blocks[:, leg, :, leg, :] = metric[:, leg]
+        blocks = blocks.reshape(n, 12, 12)
+    system = np.einsum("nji,njk->nik", grasp, grasp) + cost[:, :, None] * blocks
     rhs = np.einsum("nji,nj->ni", grasp, target)
     force = np.linalg.solve(system, rhs[..., None])[..., 0].reshape(n, 4, 3)
     force[share <= 0] = 0.0  # a swing foot carries nothing, not a 1e-9 share of it

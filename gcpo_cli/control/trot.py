@@ -315,7 +315,9 @@ class TrotController:
             self.f_int[:, 1],
         )
         jacobians = foot_jacobians(self.geometry, q)  # base frame
-        levelled = np.einsum("nkc,nlcj->nlkj", to_level, jacobians)  # the wrench's frame
+        levelled = None  # the Jacobians in the wrench's frame, for the torque-weighted split
+        if b.torque_weighting is not None:
+            levelled = np.einsum("nkc,nlcj->nlkj", to_level, jacobians)
         force = distribute(b, wrench, self.feet, share, levelled)
         force = np.einsum("nji,nkj->nki", to_level, force)  # into the base frame
         tau = -np.einsum("nlcj,nlc->nlj", jacobians, force)
