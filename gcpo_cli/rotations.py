@@ -25,10 +25,11 @@ def quat_to_matrix(q: np.ndarray) -> np.ndarray:
 
 def matrix_to_euler(m: np.ndarray) -> np.ndarray:
     """(N, 3, 3) -> (N, 3) roll, pitch, yaw, ZYX convention: R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    roll = np.arctan2(m[:, 2, 1], m[:, 2, 2])
-    pitch = np.arcsin(np.clip(-m[:, 2, 0], -1.0, 1.0))
-    yaw = np.arctan2(m[:, 1, 0], m[:, 0, 0])
-    return np.stack([roll, pitch, yaw], axis=-1)
+    rpy = np.empty((m.shape[0], 3))  # filled in place: np.stack costs more at these sizes
+    rpy[:, 0] = np.arctan2(m[:, 2, 1], m[:, 2, 2])
+    rpy[:, 1] = np.arcsin(np.minimum(np.maximum(-m[:, 2, 0], -1.0), 1.0))
+    rpy[:, 2] = np.arctan2(m[:, 1, 0], m[:, 0, 0])
+    return rpy
 
 
 def euler_to_quat(rpy: np.ndarray) -> np.ndarray:

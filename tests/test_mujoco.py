@@ -114,7 +114,8 @@ def test_foot_forces_equal_mujocos_contact_forces_under_randomisation():
                     pair = (d.contact[c].geom1, d.contact[c].geom2)
                     other = pair[1] if pair[0] == env.sim._floor else pair[0]
                     mujoco.mj_contactForce(m, d, c, wrench)
-                    expected[env.sim._foot_of_geom[other]] += wrench[0]
-                np.testing.assert_allclose(env.sim._foot_forces(i), expected[:4], atol=1e-9)
+                    expected[env.sim._foot_of[other]] += wrench[0]
+                np.testing.assert_allclose(env.sim._foot_forces(d), expected[:4], atol=1e-9)
+            np.testing.assert_array_equal(env.state.foot_force, env.sim.read().foot_force)
     finally:
         env.close()

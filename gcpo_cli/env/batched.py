@@ -57,6 +57,15 @@ def action_space(cfg: EnvConfig) -> gym.spaces.Box:
     return gym.spaces.Box(-limit, limit, (ACTION_DIM,), np.float32)
 
 
+def _columns(*columns: np.ndarray) -> np.ndarray:
+    """(N, k) from k arrays (N,), as ``np.stack(columns, axis=1)`` gives it, at a third of its
+    cost on batches this small (it runs four times a step)."""
+    out = np.empty((len(columns[0]), len(columns)), dtype=np.result_type(*columns))
+    for k, column in enumerate(columns):
+        out[:, k] = column
+    return out
+
+
 def _base_frame(s: SimState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Roll-pitch-yaw and the base-frame linear and angular velocities: what the observation
     and the reward terms both read, computed once per step."""
@@ -293,17 +302,14 @@ class BatchedANYmalEnv(VectorEnv):
         support = distance_to_support(zmp, s.foot_pos[:, :, :2], contact)
         nominal = self._nominal_feet
 
-        raw = np.stack(
-            [
-                R.linear_velocity(v_b, self.command, cfg.kernel_scales[0]),
-                R.angular_velocity(w_b, self.command, cfg.kernel_scales[1]),
-                R.torque(self.torque),
-                R.foot_acceleration(s.foot_vel, self._foot_vel_prev),
-                R.foot_slip(s.foot_vel, contact),
-                R.smoothness(s.q, self._q_prev),
-                R.orientation(rpy),
-            ],
-            axis=1,
+        raw = _columns(
+            R.linear_velocity(v_b, self.command, cfg.kernel_scales[0]),
+            R.angular_velocity(w_b, self.command, cfg.kernel_scales[1]),
+            R.torque(self.torque),
+            R.foot_acceleration(s.foot_vel, self._foot_vel_prev),
+            R.foot_slip(s.foot_vel, contact),
+            R.smoothness(s.q, self._q_prev),
+            R.orientation(rpy),
         )
         coefs = cfg.reward_coefs * np.where(cfg.reward_curriculum, self.reward_scale, 1.0)
         weighted = raw * coefs
@@ -312,29 +318,23 @@ class BatchedANYmalEnv(VectorEnv):
 
         if con.rho_enabled:
             rho = (
-                np.stack(
-                    [
-                        C.rho_joint_speed(s.qd, con.rho.joint_speed),
-                        C.rho_joint_acceleration(qdd, con.rho.joint_acceleration),
-                        C.rho_foot_clearance(foot_height, s.foot_vel, con.foot_clearance_height),
-                        C.rho_foot_region(feet_base, nominal, con.rho.foot_region),
-                    ],
-                    axis=1,
+                _columns(
+                    C.rho_joint_speed(s.qd, con.rho.joint_speed),
+                    C.rho_joint_acceleration(qdd, con.rho.joint_acceleration),
+                    C.rho_foot_clearance(foot_height, s.foot_vel, con.foot_clearance_height),
+                    C.rho_foot_region(feet_base, nominal, con.rho.foot_region),
                 )
                 * con.rho_coefs
             )
             terms.update({f"rho_{name}": rho[:, i] for i, name in enumerate(RHO_NAMES)})
             reward = reward + rho.sum(axis=1)
 
-        costs = np.stack(
-            [
-                C.kappa_joint_speed(s.qd, con.kappa.joint_speed),
-                C.kappa_joint_acceleration(qdd, con.kappa.joint_acceleration),
-                C.kappa_foot_region(feet_base, nominal, con.kappa.foot_region),
-                C.kappa_zmp(zmp, s.com_pos[:, :2], support, con.zmp_support_margin),
-                C.kappa_foot_contacts(contact),
-            ],
-            axis=1,
+        costs = _columns(
+            C.kappa_joint_speed(s.qd, con.kappa.joint_speed),
+            C.kappa_joint_acceleration(qdd, con.kappa.joint_acceleration),
+            C.kappa_foot_region(feet_base, nominal, con.kappa.foot_region),
+            C.kappa_zmp(zmp, s.com_pos[:, :2], support, con.zmp_support_margin),
+            C.kappa_foot_contacts(contact),
         )
         if con.recovery_enabled:
             terms["recovery"] = C.recovery_reward(costs, self._cost_prev, con.recovery)
@@ -343,15 +343,12 @@ class BatchedANYmalEnv(VectorEnv):
         eta = np.zeros((self.num_envs, len(ETA_NAMES)), dtype=bool)
         if con.eta_enabled:
             checked = (self.steps > con.eta_grace_steps)[:, None]
-            eta[:, :_N_KAPPA] = checked & np.stack(
-                [
-                    C.eta_joint_speed(s.qd, con.eta.joint_speed),
-                    C.eta_joint_acceleration(qdd, con.eta.joint_acceleration),
-                    C.eta_foot_region(feet_base, nominal, con.eta.foot_region),
-                    C.eta_zmp(zmp, s.com_pos[:, :2], con.eta_zmp_distance),
-                    C.eta_foot_contacts(contact, con.eta_min_contacts),
-                ],
-                axis=1,
+            eta[:, :_N_KAPPA] = checked & _columns(
+                C.eta_joint_speed(s.qd, con.eta.joint_speed),
+                C.eta_joint_acceleration(qdd, con.eta.joint_acceleration),
+                C.eta_foot_region(feet_base, nominal, con.eta.foot_region),
+                C.eta_zmp(zmp, s.com_pos[:, :2], con.eta_zmp_distance),
+                C.eta_foot_contacts(contact, con.eta_min_contacts),
             )
         eta[:, _FALL] = (s.base_pos[:, 2] < cfg.fall_min_height) | (
             np.abs(rpy[:, :2]) > cfg.fall_max_tilt

@@ -13,22 +13,22 @@ import numpy as np
 
 def _excess_squared(x: np.ndarray, limit: float) -> np.ndarray:
     """||max(|x| - limit, 0)||^2 over the joints."""
-    return np.sum(np.maximum(np.abs(x) - limit, 0.0) ** 2, axis=1)
+    return (np.maximum(np.abs(x) - limit, 0.0) ** 2).sum(axis=1)
 
 
 def outside_region(
     feet_base: np.ndarray, nominal: np.ndarray, half_extents: np.ndarray
 ) -> np.ndarray:
     """bool(f_i not in R_i), (N, 4): the region is a box around the nominal foot, base frame."""
-    return np.any(np.abs(feet_base - nominal) > half_extents, axis=2)
+    return (np.abs(feet_base - nominal) > half_extents).any(axis=2)
 
 
 def _region_cost(
     feet_base: np.ndarray, nominal: np.ndarray, half_extents: np.ndarray
 ) -> np.ndarray:
     """sum_i bool(f_i not in R_i) ||f_i^0 - f_i||^2."""
-    dist2 = np.sum((feet_base - nominal) ** 2, axis=2)
-    return np.sum(outside_region(feet_base, nominal, half_extents) * dist2, axis=1)
+    dist2 = ((feet_base - nominal) ** 2).sum(axis=2)
+    return (outside_region(feet_base, nominal, half_extents) * dist2).sum(axis=1)
 
 
 # -- rho: soft constraints, added to the reward ----------------------------------------------
@@ -44,7 +44,7 @@ def rho_joint_acceleration(qdd: np.ndarray, limit: float) -> np.ndarray:
 
 def rho_foot_clearance(foot_height: np.ndarray, foot_vel: np.ndarray, desired: float) -> np.ndarray:
     """sum_i (f_h,i - f_h^des)^2 ||v_f,i||^2: a moving foot should be at the desired height."""
-    return np.sum((foot_height - desired) ** 2 * np.sum(foot_vel * foot_vel, axis=2), axis=1)
+    return ((foot_height - desired) ** 2 * (foot_vel * foot_vel).sum(axis=2)).sum(axis=1)
 
 
 def rho_foot_region(feet_base, nominal, half_extents) -> np.ndarray:
@@ -70,7 +70,7 @@ def kappa_zmp(
     zmp: np.ndarray, com_xy: np.ndarray, support_distance: np.ndarray, margin: float
 ) -> np.ndarray:
     """bool(u not in S) ||u - C||^2: S dilated by ``margin``, C on the ground."""
-    return (support_distance > margin) * np.sum((zmp - com_xy) ** 2, axis=1)
+    return (support_distance > margin) * ((zmp - com_xy) ** 2).sum(axis=1)
 
 
 def kappa_foot_contacts(contact: np.ndarray) -> np.ndarray:
@@ -84,19 +84,20 @@ def kappa_foot_contacts(contact: np.ndarray) -> np.ndarray:
 
 
 def eta_joint_speed(qd: np.ndarray, limit: float) -> np.ndarray:
-    return np.any(np.abs(qd) > limit, axis=1)
+    return (np.abs(qd) > limit).any(axis=1)
 
 
 def eta_joint_acceleration(qdd: np.ndarray, limit: float) -> np.ndarray:
-    return np.any(np.abs(qdd) > limit, axis=1)
+    return (np.abs(qdd) > limit).any(axis=1)
 
 
 def eta_foot_region(feet_base, nominal, half_extents) -> np.ndarray:
-    return np.any(outside_region(feet_base, nominal, half_extents), axis=1)
+    return outside_region(feet_base, nominal, half_extents).any(axis=1)
 
 
 def eta_zmp(zmp: np.ndarray, com_xy: np.ndarray, max_distance: float) -> np.ndarray:
-    return np.linalg.norm(zmp - com_xy, axis=1) > max_distance
+    d = zmp - com_xy
+    return np.sqrt((d * d).sum(axis=1)) > max_distance
 
 
 def eta_foot_contacts(contact: np.ndarray, min_contacts: int) -> np.ndarray:

@@ -42,6 +42,7 @@ class MuJoCoSim:
         self._dt = np.full(num_envs, time_step)
         self._push_force = np.zeros((num_envs, 3))
         self._push_left = np.zeros(num_envs)
+        self._pushed = np.zeros(num_envs, bool)  # pushed in the last step
         self._held: dict[int, np.ndarray] = {}  # env -> base qpos to hold
         self._renderers: dict[int, mujoco.Renderer] = {}  # env -> its renderer (gcpo render)
         self.build(np.arange(num_envs), [robot] * num_envs)
@@ -64,8 +65,10 @@ class MuJoCoSim:
         self._base = model.body("base").id
         feet = [model.geom(name).id for name in FOOT_NAMES]
         self._floor = model.geom("floor").id
-        self._foot_of_geom = np.full(model.ngeom, 4)  # 4: not a foot (base, shank ...)
-        self._foot_of_geom[feet] = np.arange(4)
+        foot_of = np.full(model.ngeom, 4)  # 4: not a foot (base, shank ...)
+        foot_of[feet] = np.arange(4)
+        self._foot_of = foot_of.tolist()
+        self._nq, self._nv = model.nq, model.nv
 
     def reset_state(self, env_ids, base_pos, base_quat, base_lin_vel, base_ang_vel, q, qd) -> None:
         rot_t = quat_to_matrix(base_quat).transpose(0, 2, 1)
@@ -107,28 +110,37 @@ class MuJoCoSim:
 
     def step(self, torques: np.ndarray) -> SimState:
         pushing = self._push_left > 0
+        # the base's external force is written where a push acts or has just ended: an unpushed
+        # instance keeps the zeros that mj_resetData left (this is a per-instance cost per step)
+        touched = pushing | self._pushed
         for i in range(self.num_envs):
             m, d = self._models[i], self._data[i]
             d.ctrl[:] = torques[i]
-            d.xfrc_applied[self._base, :3] = self._push_force[i] if pushing[i] else 0.0
+            if touched[i]:
+                d.xfrc_applied[self._base, :3] = self._push_force[i] if pushing[i] else 0.0
             mujoco.mj_step(m, d)
             held = self._held.get(i)
             if held is not None:
                 d.qpos[:7] = held
                 d.qvel[:6] = 0.0
                 mujoco.mj_forward(m, d)
+        self._pushed = pushing
         self._push_left = np.where(pushing, self._push_left - self._dt, self._push_left)
         return self.read()
 
     def read(self, env_ids: np.ndarray | None = None) -> SimState:
-        ids = np.arange(self.num_envs) if env_ids is None else np.asarray(env_ids)
-        qpos = np.stack([self._data[i].qpos for i in ids])
-        qvel = np.stack([self._data[i].qvel for i in ids])
-        foot_force = np.stack([self._foot_forces(i) for i in ids])
+        ids = range(self.num_envs) if env_ids is None else np.asarray(env_ids)
+        k = len(ids)
+        qpos, qvel = np.empty((k, self._nq)), np.empty((k, self._nv))
+        foot_force = np.empty((k, 4))
+        for row, i in enumerate(ids):  # one pass over the instances, into preallocated rows
+            d = self._data[i]
+            qpos[row], qvel[row] = d.qpos, d.qvel
+            foot_force[row] = self._foot_forces(d)
         base_quat = np.roll(qpos[:, 3:7], -1, axis=1)  # w, x, y, z -> x, y, z, w
         rot = quat_to_matrix(base_quat)
         w_world = np.einsum("nij,nj->ni", rot, qvel[:, 3:6])
-        geom = self._geometry if env_ids is None else self._geometry.subset(ids)
+        geom = self._geometry if env_ids is None else self._geometry.subset(np.asarray(ids))
         return state_from_base(
             geom,
             qpos[:, :3],
@@ -141,21 +153,21 @@ class MuJoCoSim:
             foot_force,
         )
 
-    def _foot_forces(self, i: int) -> np.ndarray:
+    def _foot_forces(self, d: mujoco.MjData) -> list[float]:
         """Summed normal force of each foot's contacts with the floor.
 
         Only robot-floor contacts exist (the MJCF's contype/conaffinity), and with elliptic
-        cones a contact's first constraint row is its normal force: one array lookup, about
-        five times faster than asking ``mj_contactForce`` contact by contact."""
-        d = self._data[i]
-        adr = d.contact.efc_address
-        active = adr >= 0  # -1: a contact the solver left out (not yet within its margin)
-        if not active.any():
-            return np.zeros(4)
-        geom = d.contact.geom[active]
-        normal = d.efc_force[adr[active]]
-        robot_geom = geom[:, 0] + geom[:, 1] - self._floor
-        return np.bincount(self._foot_of_geom[robot_geom], weights=normal, minlength=5)[:4]
+        cones a contact's first constraint row is its normal force: one lookup per contact,
+        about five times faster than asking ``mj_contactForce``. A plain loop over the few
+        contacts (typically four) costs a quarter of the same in numpy calls, and adds them in
+        the same order."""
+        out = [0.0] * 5  # the fifth: contacts of geoms that are not feet (base, shank ...)
+        if d.ncon:
+            contact, force, foot_of, floor = d.contact, d.efc_force, self._foot_of, self._floor
+            for adr, (g0, g1) in zip(contact.efc_address.tolist(), contact.geom.tolist()):
+                if adr >= 0:  # -1: a contact the solver left out (not yet within its margin)
+                    out[foot_of[g0 + g1 - floor]] += force[adr]
+        return out[:4]
 
     def camera_image(self, env_id: int, view: View) -> np.ndarray:
         """MuJoCo's renderer, which needs an offscreen OpenGL (``MUJOCO_GL=egl`` or ``osmesa``;
