@@ -197,7 +197,7 @@ class Trainer:
         env.set_curriculum(self.noise_scale, self.reward_scale)
         obs = self._start_episodes() if self._obs is None else self._obs
         require_finite("the observations", obs, self.obs_names)
-        sums = {"reward_terms": {}, "eta": np.zeros(len(ETA_NAMES))}
+        eta_sum, term_names, term_sums = np.zeros(len(ETA_NAMES)), None, None
         twist_err = np.zeros(3)
         ended_lengths, ended_returns = [], []
         gamma = self.ppo.gamma
@@ -217,9 +217,13 @@ class Trainer:
                 require_finite("the final observations", info["final_obs"][done], self.obs_names)
                 final = np.where(done[:, None], info["final_obs"], next_obs)
             r.add(t, obs, action, reward, costs, terminated, truncated, final)
-            for k, v in info["reward_terms"].items():
-                sums["reward_terms"][k] = sums["reward_terms"].get(k, 0.0) + float(np.mean(v))
-            sums["eta"] += info["eta"][terminated].sum(axis=0)
+            terms = info["reward_terms"]
+            if term_names is None:
+                term_names, term_sums = list(terms), np.zeros(len(terms))
+            # each term's mean over the environments, all in one reduction (as np.mean of each:
+            # the same sums, a tenth of the calls)
+            term_sums += np.array([terms[k] for k in term_names]).mean(axis=1)
+            eta_sum += info["eta"][terminated].sum(axis=0)
             twist_err += np.mean((info["base_twist"] - info["command"]) ** 2, axis=0)
             self._return += self._discount * reward
             self._discount *= gamma
@@ -231,8 +235,11 @@ class Trainer:
             obs = next_obs
         self._obs = obs
         self.env_steps += self.n_steps * env.num_envs
-        stats = {f"reward_{k}": v / self.n_steps for k, v in sums["reward_terms"].items()}
-        stats.update({f"eta_{k}": float(c) for k, c in zip(ETA_NAMES, sums["eta"], strict=True)})
+        stats = {
+            f"reward_{k}": float(v) / self.n_steps
+            for k, v in zip(term_names, term_sums, strict=True)  # set: n_steps >= 1
+        }
+        stats.update({f"eta_{k}": float(c) for k, c in zip(ETA_NAMES, eta_sum, strict=True)})
         stats["reward_mean"] = float(r.rewards.mean())
         # the average discounted return of the episodes that ended in this rollout (they may
         # have begun rollouts earlier) and, as far as they got, of those still running

@@ -164,7 +164,9 @@ class MuJoCoSim:
         out = [0.0] * 5  # the fifth: contacts of geoms that are not feet (base, shank ...)
         if d.ncon:
             contact, force, foot_of, floor = d.contact, d.efc_force, self._foot_of, self._floor
-            for adr, (g0, g1) in zip(contact.efc_address.tolist(), contact.geom.tolist()):
+            for adr, (g0, g1) in zip(
+                contact.efc_address.tolist(), contact.geom.tolist(), strict=True
+            ):
                 if adr >= 0:  # -1: a contact the solver left out (not yet within its margin)
                     out[foot_of[g0 + g1 - floor]] += force[adr]
         return out[:4]
