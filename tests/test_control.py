@@ -260,3 +260,37 @@ def test_swing_path_derivatives_go_the_short_way_round_the_ik_wrap():
     qd, qdd = joint_path_derivatives(plain, plain - 0.01, plain + 0.03, dt)
     np.testing.assert_allclose(qd, 0.04 / (2 * dt), rtol=1e-12)
     np.testing.assert_allclose(qdd, 0.02 / dt**2, rtol=1e-12)
+
+
+def test_attitude_filter_follows_a_turning_body_and_averages_attitude_noise(rng):
+    from gcpo_cli.control.attitude import AttitudeFilter
+    from gcpo_cli.rotations import matrix_to_euler, quat_multiply, quat_to_matrix
+
+    dt, tau = 0.0025, 0.1
+    # a clean body turning at (0.6, -0.4, 0.3) rad/s about its own axes: the estimate integrates
+    # the base rates as Euler-angle rates, so it follows without a low-pass filter's lag (which
+    # would be tau x 0.6 rad/s = 0.06 rad in roll)
+    omega = np.array([[0.6, -0.4, 0.3]])
+    angle = np.linalg.norm(omega) * dt
+    step = np.array([[*(np.sin(angle / 2) * omega[0] / np.linalg.norm(omega)), np.cos(angle / 2)]])
+    turning, quat, worst = AttitudeFilter(1, dt, tau), np.array([[0.0, 0.0, 0.0, 1.0]]), 0.0
+    for _ in range(500):
+        rpy = matrix_to_euler(quat_to_matrix(quat))
+        worst = max(worst, float(np.abs(turning(rpy, omega) - rpy)[0, :2].max()))
+        quat = quat_multiply(quat, step)  # rotated about the body's own axes
+    assert worst < 1e-4, worst
+    # a still body under independent attitude noise: the stationary std of the exponential
+    # mix, sigma sqrt(g / (2 - g)) with g = dt / tau, a ninth of the noise at these values
+    sigma, still, estimates = 0.1, AttitudeFilter(1, dt, tau), []
+    for t in range(10_000):
+        noisy = np.array([[0.05, -0.02, 0.0]]) + sigma * rng.standard_normal((1, 3))
+        estimate = still(noisy, np.zeros((1, 3)))
+        if t > 400:
+            estimates.append(estimate[0, :2])
+    g = dt / tau
+    np.testing.assert_allclose(np.std(estimates, axis=0), sigma * np.sqrt(g / (2 - g)), rtol=0.15)
+    np.testing.assert_allclose(np.mean(estimates, axis=0), [0.05, -0.02], atol=0.01)
+    # after a reset the first estimate is the measurement itself
+    still.reset(np.array([0]))
+    fresh = np.array([[0.3, 0.2, 1.0]])
+    np.testing.assert_array_equal(still(fresh, np.zeros((1, 3))), fresh)

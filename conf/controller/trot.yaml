@@ -81,6 +81,9 @@ landing_gain: 0.0          # s: late in the swing (from mid-swing, ramped in ove
 stance_mode: position
 touchdown_depth: 0.0       # m: the swing path ends this far below the ground (smoothstep in over
                            # the swing), so that a foot lagging its path still lands on time
+attitude_filter_s: 0.0     # s: roll and pitch from a complementary filter of this time constant
+                           # (the base rates integrated, the observed attitude mixed in:
+                           # gcpo_cli/control/attitude.py); 0: as observed
 balance:                   # stance_mode force only: the body's PD laws, as accelerations
   height_gain: 250.0       # 1/s^2 per m
   height_damping: 25.0     # 1/s

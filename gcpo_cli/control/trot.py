@@ -46,6 +46,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from gcpo_cli.control.attitude import AttitudeFilter
 from gcpo_cli.control.balance import (
     BalanceParams,
     body_inertia,
@@ -116,6 +117,9 @@ class TrotController:
         self.v_int = np.zeros((num_envs, 2))  # integral of the planar velocity error
         self.f_int = np.zeros((num_envs, 2))  # integral of the lateral and yaw-rate error
         self.still = np.ones(num_envs, dtype=bool)  # the clock is stopped (standing)
+        self.attitude = None  # roll and pitch as measured, or filtered (attitude_filter_s)
+        if params.attitude_filter_s > 0:
+            self.attitude = AttitudeFilter(num_envs, dt, params.attitude_filter_s)
         self.reset(np.arange(num_envs))
 
     @classmethod
@@ -143,6 +147,8 @@ class TrotController:
         self.v_int[env_ids] = 0.0
         self.f_int[env_ids] = 0.0
         self.still[env_ids] = True
+        if self.attitude is not None:
+            self.attitude.reset(env_ids)
 
     def leg_phase(self) -> np.ndarray:
         return (self.phase[:, None] + PHASE_OFFSET) % 1.0
@@ -151,6 +157,8 @@ class TrotController:
         p, dt = self.p, self.dt
         obs = np.asarray(obs, dtype=float)
         rpy, cmd = obs[:, _S["orientation"]], obs[:, _S["command"]]
+        if self.attitude is not None:
+            rpy = self.attitude(rpy, obs[:, _S["angular_velocity"]])
         to_level = _rp_matrix(rpy)
         v = np.einsum("nij,nj->ni", to_level, obs[:, _S["linear_velocity"]])[:, :2]
         g = p.scheduled(self.v_ref[:, 0])
@@ -270,7 +278,9 @@ class TrotController:
                 swinging = swinging * np.repeat(fade, 3, axis=1)
             q = q + g["swing_feedforward"] * offset * swinging
         if p.stance_mode == "force":
-            held = self._force_stance(obs, q_now, qd_now, psi, stepping, to_level, heave, error, g)
+            held = self._force_stance(
+                obs, rpy, q_now, qd_now, psi, stepping, to_level, heave, error, g
+            )
             return np.where(np.repeat(stance, 3, axis=1), held, q)
         share = self._load_share(psi)
         pushed = error[:, 1:] + p.force_integral * self.f_int  # lateral, yaw rate
@@ -283,6 +293,7 @@ class TrotController:
     def _force_stance(
         self,
         obs: np.ndarray,
+        rpy: np.ndarray,
         q: np.ndarray,
         qd: np.ndarray,
         psi: np.ndarray,
@@ -307,7 +318,7 @@ class TrotController:
             TUNED_GRAVITY,
             self.p.height - obs[:, _S["base_height"]][:, 0],
             heave,
-            obs[:, _S["orientation"]],
+            rpy,
             obs[:, _S["angular_velocity"]],
             error[:, :2],
             self.v_int,

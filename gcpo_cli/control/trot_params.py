@@ -55,6 +55,7 @@ class TrotParams:
     landing_gain: float
     stance_mode: str
     touchdown_depth: float
+    attitude_filter_s: float
     balance: dict[str, float]
 
     @classmethod
@@ -80,6 +81,12 @@ class TrotParams:
             "controller.stance_mode",
             self.stance_mode,
             f"one of {list(STANCE_MODES)}",
+        )
+        require(
+            self.attitude_filter_s >= 0,
+            "controller.attitude_filter_s",
+            self.attitude_filter_s,
+            "a time constant >= 0 s (0: the attitude as observed)",
         )
         from gcpo_cli.control.balance import BalanceParams
 
