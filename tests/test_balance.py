@@ -155,3 +155,35 @@ def test_torque_weighted_stance_walks_on_a_weak_knee_at_its_height():
     walked = trace[int(1.0 / dt) :]  # after the first second
     assert abs(walked[:, 0].mean() - 0.5) < 0.1, walked[:, 0].mean()
     assert walked[:, 3].min() > 0.4, walked[:, 3].min()
+
+
+def _height_on_weak_drives(height_integral: float) -> tuple[float, float]:
+    """The mean base height over the last 1.5 s of 3 s at 0.8 m/s, with every drive of
+    ``actuator=sea`` at 60 % of its gain (the paper's torque scale reaches 50 %), of
+    trot_force_torque with ``balance.height_integral`` set; and the height it aims for."""
+    from gcpo_cli.control.trot import TrotController
+
+    weak = ",".join(["0.6"] * 12)
+    overrides = ("actuator=sea", f"+actuator.position_gain_scale=[{weak}]")
+    env = make_batch(1, (*overrides, "task.max_episode_steps=5000"), autoreset=False)
+    obs, _ = env.reset(seed=0, options={"command": np.array([[0.8, 0.0, 0.0]])})
+    params = trot_params("trot_force_torque")
+    balance = {**params.balance, "height_integral": height_integral}
+    trot = TrotController.for_env(env.cfg, 1, dataclasses.replace(params, balance=balance))
+    heights = []
+    for t in range(int(3.0 / env.cfg.control_dt)):
+        obs, _, terminated, _, _ = env.step(trot.act(obs))
+        assert not terminated[0], t
+        heights.append(obs[0, 0])
+    env.close()
+    return float(np.mean(heights[len(heights) // 2 :])), params.height
+
+
+def test_the_height_integral_holds_the_body_up_on_weak_drives():
+    """Drives at 60 % of their gain deliver 60 % of the stance torques asked of them, and the
+    height law's proportional part alone leaves the body ~2 cm low (measured here: 0.428 m of
+    0.45); with the integral (trot_force_torque's 400 1/s^3) it walks at its height."""
+    held, target = _height_on_weak_drives(400.0)
+    sagged, _ = _height_on_weak_drives(0.0)
+    assert abs(held - target) < 0.005, held
+    assert sagged < target - 0.015, sagged

@@ -87,6 +87,7 @@ attitude_filter_s: 0.0     # s: roll and pitch from a complementary filter of th
 balance:                   # stance_mode force only: the body's PD laws, as accelerations
   height_gain: 250.0       # 1/s^2 per m
   height_damping: 25.0     # 1/s
+  height_integral: 0.0     # 1/s^3 per m s of integrated height error (its share at most g)
   attitude_gain: 250.0     # 1/s^2 per rad (roll, pitch)
   attitude_damping: 25.0   # 1/s
   velocity_gain: 2.0       # 1/s, planar

@@ -18,3 +18,7 @@ attitude_filter_s: 0.1
 
 balance:
   torque_weighting: 0.05
+  height_integral: 400.0   # 1/s^3 (fifth session): 0 left the body 2 cm low on drives at 60 %
+                           # of their gain, and 8 mm high at 0.8 m/s on the nominal ones; with
+                           # it, issue 19's protocol at 0.8 m/s: two feet 100 % (94.8-98.6),
+                           # kappa qdd 6-8 % (13); 1 m/s: RMS 0.056 (0.095), two feet 90 % (65)

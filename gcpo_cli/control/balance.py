@@ -41,6 +41,7 @@ class BalanceParams:
 
     height_gain: float  # 1/s^2: vertical acceleration per m of height error
     height_damping: float  # 1/s: per m/s of vertical speed
+    height_integral: float  # 1/s^3: per m s of integrated height error (its share bounded by g)
     attitude_gain: float  # 1/s^2: roll/pitch angular acceleration per rad
     attitude_damping: float  # 1/s: per rad/s of roll/pitch rate
     velocity_gain: float  # 1/s: planar acceleration per m/s of velocity error
@@ -81,6 +82,7 @@ def body_wrench(
     inertia: np.ndarray,
     gravity: float,
     height_error: np.ndarray,
+    height_integral: np.ndarray,
     heave: np.ndarray,
     rpy: np.ndarray,
     omega: np.ndarray,
@@ -90,13 +92,15 @@ def body_wrench(
     yaw_integral: np.ndarray,
 ) -> np.ndarray:
     """(N, 6) force and moment on the body, heading-fixed gravity-aligned frame, that the stance
-    feet should apply: the weight plus PD laws on the (N,) height error and heave speed, the
+    feet should apply: the weight plus PID laws on the (N,) height error, its integral and the
+    heave speed, the
     (N, 3) roll-pitch-yaw and base rates, the (N, 2) planar velocity error and its integral, and
     the (N,) yaw-rate error and its integral."""
     wrench = np.zeros((len(heave), 6))
     accel = b.velocity_gain * velocity_error + b.velocity_integral * velocity_integral
     wrench[:, :2] = mass * accel
-    wrench[:, 2] = mass * (gravity + b.height_gain * height_error - b.height_damping * heave)
+    lift = b.height_gain * height_error + b.height_integral * height_integral
+    wrench[:, 2] = mass * (gravity + lift - b.height_damping * heave)
     turn = -(b.attitude_gain * rpy[:, :2] + b.attitude_damping * omega[:, :2])
     wrench[:, 3:5] = inertia[:2] * turn
     wrench[:, 5] = inertia[2] * (b.yaw_gain * yaw_rate_error + b.yaw_integral * yaw_integral)

@@ -116,6 +116,7 @@ class TrotController:
         self.v_ref = np.zeros((num_envs, 3))  # ramped command: forward, lateral, yaw rate
         self.v_int = np.zeros((num_envs, 2))  # integral of the planar velocity error
         self.f_int = np.zeros((num_envs, 2))  # integral of the lateral and yaw-rate error
+        self.h_int = np.zeros(num_envs)  # integral of the height error (force stance)
         self.still = np.ones(num_envs, dtype=bool)  # the clock is stopped (standing)
         self.attitude = None  # roll and pitch as measured, or filtered (attitude_filter_s)
         if params.attitude_filter_s > 0:
@@ -146,6 +147,7 @@ class TrotController:
         self.v_ref[env_ids] = 0.0
         self.v_int[env_ids] = 0.0
         self.f_int[env_ids] = 0.0
+        self.h_int[env_ids] = 0.0
         self.still[env_ids] = True
         if self.attitude is not None:
             self.attitude.reset(env_ids)
@@ -311,12 +313,16 @@ class TrotController:
         load = self._load(psi, b.unload_lead / g["period"])
         load[~stepping] = 1.0  # standing still: on all four feet, not a frozen diagonal
         share = load / np.maximum(load.sum(axis=1, keepdims=True), 1e-6)
+        height_error = self.p.height - obs[:, _S["base_height"]][:, 0]
+        bound = TUNED_GRAVITY / max(b.height_integral, 1e-9)  # at most the weight again
+        self.h_int = np.clip(self.h_int + height_error * self.dt, -bound, bound)
         wrench = body_wrench(
             b,
             self.robot.total_mass,
             self.inertia,
             TUNED_GRAVITY,
-            self.p.height - obs[:, _S["base_height"]][:, 0],
+            height_error,
+            self.h_int,
             heave,
             rpy,
             obs[:, _S["angular_velocity"]],
