@@ -92,10 +92,9 @@ def body_wrench(
     yaw_integral: np.ndarray,
 ) -> np.ndarray:
     """(N, 6) force and moment on the body, heading-fixed gravity-aligned frame, that the stance
-    feet should apply: the weight plus PID laws on the (N,) height error, its integral and the
-    heave speed, the
-    (N, 3) roll-pitch-yaw and base rates, the (N, 2) planar velocity error and its integral, and
-    the (N,) yaw-rate error and its integral."""
+    feet should apply: the weight plus a PID law on the (N,) height error, its integral and the
+    heave speed, and PD laws on the (N, 3) roll-pitch-yaw and base rates, the (N, 2) planar
+    velocity error and its integral, and the (N,) yaw-rate error and its integral."""
     wrench = np.zeros((len(heave), 6))
     accel = b.velocity_gain * velocity_error + b.velocity_integral * velocity_integral
     wrench[:, :2] = mass * accel

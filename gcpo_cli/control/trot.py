@@ -314,8 +314,9 @@ class TrotController:
         load[~stepping] = 1.0  # standing still: on all four feet, not a frozen diagonal
         share = load / np.maximum(load.sum(axis=1, keepdims=True), 1e-6)
         height_error = self.p.height - obs[:, _S["base_height"]][:, 0]
-        bound = TUNED_GRAVITY / max(b.height_integral, 1e-9)  # at most the weight again
-        self.h_int = np.clip(self.h_int + height_error * self.dt, -bound, bound)
+        if b.height_integral > 0:  # its share at most the weight again
+            bound = TUNED_GRAVITY / b.height_integral
+            self.h_int = np.clip(self.h_int + height_error * self.dt, -bound, bound)
         wrench = body_wrench(
             b,
             self.robot.total_mass,

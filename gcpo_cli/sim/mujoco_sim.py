@@ -110,8 +110,8 @@ class MuJoCoSim:
 
     def step(self, torques: np.ndarray) -> SimState:
         pushing = self._push_left > 0
-        # the base's external force is written where a push acts or has just ended: an unpushed
-        # instance keeps the zeros that mj_resetData left (this is a per-instance cost per step)
+        # the base's external force is written only where a push acts or has just ended (a
+        # write per instance and step cost ~1.5 us); the others keep mj_resetData's zeros
         touched = pushing | self._pushed
         for i in range(self.num_envs):
             m, d = self._models[i], self._data[i]
