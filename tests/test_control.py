@@ -112,17 +112,19 @@ def test_every_swing_profile_leaves_and_meets_the_ground_at_the_stance_speed(def
 
 
 def test_stance_forces_sum_to_the_lateral_force_and_the_yaw_moment(default_cfg):
+    from gcpo_cli.control.stance_forces import stance_forces
+
     trot = _trot_with(default_cfg, lateral_force_gain=300.0, yaw_force_gain=200.0)
     trot.feet[..., :2] += np.array([[0.03, -0.02], [0.0, 0.01], [-0.05, 0.0], [0.02, 0.04]])
     share = np.array([[0.5, 0.0, 0.0, 0.5], [0.3, 0.2, 0.2, 0.3]])
     pushed = np.array([[0.2, -0.4], [-0.1, 0.3]])  # lateral m/s, yaw rad/s
-    force = trot._stance_forces(share, pushed)
+    xy, forward = trot.feet[..., :2], trot.v_ref[:, 0]
+    force = stance_forces(trot.p, share, pushed, xy, forward)
     assert np.all(force[0, [1, 2]] == 0) and np.any(force[0, [0, 3]])  # only stance feet push
-    xy = trot.feet[..., :2]
-    lateral_only = trot._stance_forces(share, pushed * [1, 0])
+    lateral_only = stance_forces(trot.p, share, pushed * [1, 0], xy, forward)
     np.testing.assert_allclose(lateral_only[..., 1].sum(1), 300.0 * pushed[:, 0])
     np.testing.assert_allclose(lateral_only[..., 0], 0.0)
-    yaw_only = trot._stance_forces(share, pushed * [0, 1])
+    yaw_only = stance_forces(trot.p, share, pushed * [0, 1], xy, forward)
     moment = (xy[..., 0] * yaw_only[..., 1] - xy[..., 1] * yaw_only[..., 0]).sum(1)
     np.testing.assert_allclose(moment, 200.0 * pushed[:, 1])
 

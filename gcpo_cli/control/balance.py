@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gcpo_cli.robot import RobotDescription
-from gcpo_cli.robot.kinematics import cross
+from gcpo_cli.robot.kinematics import Geometry, cross, foot_jacobians
 
 _MOMENT_ARM = 0.3  # m: moment rows are divided by it, so that forces and moments weigh alike
 
@@ -168,3 +168,34 @@ def torque_targets(
     """(N, 12) position targets for which a PD drive tau = k_p (q* - q) - k_d qd pushes ``tau``:
     the joints ``lead`` seconds on at their speed, plus the spring's stretch for that torque."""
     return q + lead * qd + (tau + kd * qd) / kp
+
+
+def wrench_targets(
+    b: BalanceParams,
+    geometry: Geometry,
+    wrench: np.ndarray,
+    feet: np.ndarray,
+    share: np.ndarray,
+    load: np.ndarray,
+    q: np.ndarray,
+    qd: np.ndarray,
+    to_level: np.ndarray,
+    kp: float,
+    kd: float,
+) -> np.ndarray:
+    """(N, 12) targets with which the stance legs push ``wrench`` (heading-fixed, gravity-aligned
+    frame ``to_level``): split over the ``feet`` by ``share`` (:func:`distribute`, on the joint
+    torques when ``torque_weighting`` is set), each leg's tau = -J^T f through
+    :func:`torque_targets`. The measured joint speeds count by ``load`` (N, 4): none at
+    lift-off, so that the swing path starts at the joints without their speed."""
+    jacobians = foot_jacobians(geometry, q)  # base frame
+    levelled = None  # the Jacobians in the wrench's frame, for the torque-weighted split
+    if b.torque_weighting is not None:
+        levelled = np.einsum("nkc,nlcj->nlkj", to_level, jacobians)
+    force = distribute(b, wrench, feet, share, levelled)
+    force = np.einsum("nji,nkj->nki", to_level, force)  # into the base frame
+    tau = -np.einsum("nlcj,nlc->nlj", jacobians, force)
+    leg_speed = qd * np.repeat(load, 3, axis=1)
+    return torque_targets(
+        q, leg_speed, tau.reshape(len(q), 12), kp, kd * b.damping_compensation, b.lead
+    )

@@ -15,14 +15,8 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
 - feet are placed for a level body and rotated against the measured roll and pitch (attitude
   feedback), mapped to joints by analytic IK, and stance legs get a share of the joint offset
   J^T F / k_p that would let the PD actuator carry the robot's weight without sagging;
-- stance feet may push model-based ground forces on top of tracking (``-J^T F / k_p`` in the
-  joint targets): a lateral force and a yaw moment from the (integrated) lateral and yaw-rate
-  errors, shared over the stance feet by load, fading with the forward command. Through drives
-  at k_p 48 the stance legs are a lateral spring under which the body resonates near 0.7 Hz, so
-  at the gait frequency foot targets moved sideways do not move the body: the kinematic design
-  alone turned 0.0 of a 0.5 rad/s command and rolled over at 0.5 m/s lateral on
-  ``actuator=sea``. ``controller=trot_omni`` sets them (with a slower gait); ``controller=trot``
-  leaves them off;
+- stance feet may push model-based ground forces on top of tracking, a lateral force and a yaw
+  moment (gcpo_cli/control/stance_forces.py; ``controller=trot_omni`` sets them);
 - swing legs may get a feed-forward offset (I q_dd + k_d q_d) / k_p from their planned path
   (``swing_feedforward``), so that the PD drives follow the swing: at k_p 48 the hip lagged
   its swing target by 0.3 rad at 0.8 m/s, and the front foot, behind its path, came down
@@ -33,11 +27,8 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
   targets at its measured joints, unloads before lift-off, and the swing starts where the foot
   is (gcpo_cli/control/balance.py). Measured: κ q̈ at 0.5 m/s 15 % -> 3-4 % of steps.
 
-Measured by ``gcpo gen-reference experiment=reference_check controller=trot_omni`` (BENCHMARKS.md
-"Reference controller", 4 environments, 10 s per command): on ``actuator=sea`` and
-``actuator=net``, 0.25 to 0.8 m/s forward with two feet down on >= 98.6 % of steps, settled RMS
-<= 0.11 m/s; +-0.3 m/s lateral and +-1 rad/s yaw to <= 0.05; 1 m/s at 0.13 m/s RMS (two feet
-on 82-84 %); one fall in 4 x 10 s at +0.5 m/s lateral on each drive model.
+What each option measures on every command of the task: BENCHMARKS.md "Reference controller"
+(``gcpo gen-reference experiment=reference_check controller=<option>``).
 """
 
 from __future__ import annotations
@@ -47,20 +38,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from gcpo_cli.control.attitude import AttitudeFilter
-from gcpo_cli.control.balance import (
-    BalanceParams,
-    body_inertia,
-    body_wrench,
-    distribute,
-    torque_targets,
-)
+from gcpo_cli.control.balance import BalanceParams, body_inertia, body_wrench, wrench_targets
 from gcpo_cli.control.ik import joint_path_derivatives, leg_ik
+from gcpo_cli.control.stance_forces import force_offset, stance_forces
 from gcpo_cli.control.swing import LIFTS, XY_PATHS
 from gcpo_cli.control.trot_params import SWING_PROFILES, TrotParams
 from gcpo_cli.env.layout import obs_slices
 from gcpo_cli.robot import RobotDescription
 from gcpo_cli.robot.description import TUNED_GRAVITY
-from gcpo_cli.robot.kinematics import Geometry, foot_jacobians, legs
+from gcpo_cli.robot.kinematics import Geometry, legs
 
 if TYPE_CHECKING:
     from gcpo_cli.env.settings import EnvConfig
@@ -286,10 +272,10 @@ class TrotController:
             return np.where(np.repeat(stance, 3, axis=1), held, q)
         share = self._load_share(psi)
         pushed = error[:, 1:] + p.force_integral * self.f_int  # lateral, yaw rate
-        force = self._stance_forces(share, pushed)
+        force = stance_forces(p, share, pushed, self.feet[..., :2], self.v_ref[:, 0])
         force[..., 2] += p.gravity_compensation * self.weight * share
         if np.any(force):
-            q = q + self._force_offset(q, force, to_level)
+            q = q + force_offset(self.geometry, q, force, to_level, self.kp)
         return q
 
     def _force_stance(
@@ -332,20 +318,8 @@ class TrotController:
             error[:, 2],
             self.f_int[:, 1],
         )
-        jacobians = foot_jacobians(self.geometry, q)  # base frame
-        levelled = None  # the Jacobians in the wrench's frame, for the torque-weighted split
-        if b.torque_weighting is not None:
-            levelled = np.einsum("nkc,nlcj->nlkj", to_level, jacobians)
-        force = distribute(b, wrench, self.feet, share, levelled)
-        force = np.einsum("nji,nkj->nki", to_level, force)  # into the base frame
-        tau = -np.einsum("nlcj,nlc->nlj", jacobians, force)
-        return torque_targets(
-            q,
-            qd * np.repeat(load, 3, axis=1),  # none at lift-off: the swing path starts at the
-            tau.reshape(len(q), 12),  # joints, without their speed
-            self.kp,
-            self.kd * b.damping_compensation,
-            b.lead,
+        return wrench_targets(
+            b, self.geometry, wrench, self.feet, share, load, q, qd, to_level, self.kp, self.kd
         )
 
     def _swing_path(
@@ -412,31 +386,3 @@ class TrotController:
         ramp = max(self.p.duty - 0.5, 1e-3)
         out = np.maximum(ramp - early, 1e-3)
         return np.clip(np.minimum(psi / ramp, (self.p.duty - early - psi) / out), 0.0, 1.0)
-
-    def _stance_forces(self, share: np.ndarray, pushed: np.ndarray) -> np.ndarray:
-        """(N, 4, 3) horizontal ground forces on the stance feet, heading-fixed frame, for the
-        (N, 2) lateral and yaw-rate errors ``pushed``: a lateral force k_y e_y shared by load,
-        and a yaw moment k_w e_w as forces along each foot's tangent,
-        f_i = w_i M t_i / sum_j w_j |r_j|^2 (t_i = (-y_i, x_i)), which sum to M."""
-        p = self.p
-        if p.force_gain_speed > 0:
-            fade = np.clip(1.0 - np.abs(self.v_ref[:, 0]) / p.force_gain_speed, 0.0, 1.0)
-            pushed = pushed * (p.force_gain_floor + (1.0 - p.force_gain_floor) * fade)[:, None]
-        force = np.zeros((len(share), 4, 3))
-        force[..., 1] = (p.lateral_force_gain * pushed[:, 0])[:, None] * share
-        if p.yaw_force_gain:
-            xy = self.feet[..., :2]
-            arm = np.maximum((share * (xy**2).sum(-1)).sum(1, keepdims=True), 1e-6)
-            per = (p.yaw_force_gain * pushed[:, 1])[:, None] * share / arm
-            force[..., 0] -= per * xy[..., 1]
-            force[..., 1] += per * xy[..., 0]
-        return force
-
-    def _force_offset(self, q: np.ndarray, force: np.ndarray, to_level: np.ndarray) -> np.ndarray:
-        """Joint offset -J^T F / k_p that makes the PD drives push the ground forces ``force``
-        (N, 4, 3, heading-fixed frame, the ground's force on each foot) on top of tracking:
-        with the weight's share it undoes the stance legs' sag."""
-        force = np.einsum("nji,nkj->nki", to_level, force)  # into the base frame
-        jac = foot_jacobians(self.geometry, q)
-        tau = -np.einsum("nlcj,nlc->nlj", jac, force)
-        return tau.reshape(len(q), 12) / self.kp
