@@ -285,6 +285,19 @@ SCHEDULE = AlgParams(
 )
 
 
+def test_hard_alpha_puts_a_guided_update_before_each_hard_iteration():
+    two_hard = dataclasses.replace(SCHEDULE, hard_iterations=2, c_max_hard=64, hard_alpha=0.25)
+    steps = plan(two_hard, batch_steps=32)
+    hard = [(s.kind, s.phase, s.it_max) for s in steps if s.phase == "h"]
+    assert hard == [("guided", "h", 100), ("hcppo", "h", 0), ("hcppo", "h", 0)] * 2
+    # without it (Alg. 1 as written), and for cppo with it: no guided step in the hard loop
+    for other in (
+        dataclasses.replace(two_hard, hard_alpha=0.0),
+        dataclasses.replace(two_hard, name="cppo"),
+    ):
+        assert [s.kind for s in plan(other, 32) if s.phase == "h"] == ["hcppo"] * 4
+
+
 def test_plan_is_alg1_unrolled():
     kinds = [s.kind for s in plan(SCHEDULE, batch_steps=32)]
     assert kinds == ["guided", "guided", "guided", "acppo", "acppo", "hcppo"]

@@ -20,6 +20,8 @@ schedule:                           # Alg. 1's inputs (gcpo_cli/rl/algorithm.py)
   lambda_d: -0.15                   # alpha = exp(lambda_d t)
   hard_iterations: 10               # H_h
   c_max_hard: 25600                 # c^h_max
+  hard_alpha: 0.0                   # gcpo, not in the paper: a guided update of hard_alpha s_max
+                                    # before each hCPPO iteration (0: Alg. 1 as written)
 guided:                             # gcpo_cli/rl/guided.py, fields of GuidedParams
   mode: fit                         # fit: to convergence in minibatches; literal: Alg. 1 as written
   n_batch: 10                       # literal: full-batch steps per update

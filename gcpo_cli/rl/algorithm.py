@@ -13,6 +13,11 @@ policy iterations. Taken literally, alpha is 1 in the first two outer iterations
 at 1 and e^(lambda_d 0) = 1), so they are purely supervised; we keep that.
 ``algo=cppo`` is the same without guidance (alpha = 0), ``algo=ppo`` also without constraints:
 its updates are plain PPO in both phases (costs still measured and logged).
+
+Not in the paper: ``hard_alpha`` > 0 puts a guided update of it_max = hard_alpha s_max before
+each of gcpo's hCPPO iterations (0: Alg. 1 as written, no guidance in the hard loop). In
+aCPPO the guided updates bring a policy that drifted off the teacher's gait back to it; the
+hCPPO loop, without them, lost the gait with every teacher tried (BENCHMARKS.md "Learning").
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ class AlgParams:
     lambda_d: float  # alpha = e^(lambda_d t), lambda_d < 0
     hard_iterations: int  # H_h
     c_max_hard: int  # c^h_max
+    hard_alpha: float = 0.0  # gcpo: a guided update of hard_alpha s_max before each hCPPO iteration
 
 
 @dataclass(frozen=True)
@@ -58,6 +64,8 @@ def plan(p: AlgParams, batch_steps: int) -> list[ScheduleStep]:
         if guided:
             alpha = math.exp(p.lambda_d * t)
     for t in range(p.hard_iterations):
+        if guided and p.hard_alpha > 0:
+            steps.append(ScheduleStep("guided", "h", t, 0.0, int(p.hard_alpha * p.s_max)))
         for _ in range(math.ceil(p.c_max_hard / batch_steps)):
             steps.append(ScheduleStep(hard, "h", t, 0.0))
     return steps

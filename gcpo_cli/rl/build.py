@@ -27,6 +27,7 @@ def validate_algo(cfg: DictConfig) -> None:
     require(s.outer_iterations >= 0, "algo.schedule.outer_iterations", s.outer_iterations, ">= 0")
     require(s.hard_iterations >= 0, "algo.schedule.hard_iterations", s.hard_iterations, ">= 0")
     require(s.lambda_d <= 0, "algo.schedule.lambda_d", s.lambda_d, "<= 0 (alpha decays)")
+    require(0 <= s.hard_alpha <= 1, "algo.schedule.hard_alpha", s.hard_alpha, "in [0, 1] (0: off)")
     for key in ("zeta", "limits"):
         names = sorted(a.constraints[key])
         require(names == sorted(KAPPA_NAMES), f"algo.constraints.{key}", names, f"{KAPPA_NAMES}")

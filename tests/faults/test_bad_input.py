@@ -137,6 +137,10 @@ CASES = {
         (*GCPO_TRAIN, "randomization=none", "algo.guided.obs_noise=0.3"),
         "config key 'algo.guided.obs_noise' = 0.3: expected 0 when the randomisation's",
     ),
+    "hard-loop guidance above 1": (
+        (*GCPO_TRAIN, "algo.schedule.hard_alpha=1.5"),
+        "config key 'algo.schedule.hard_alpha' = 1.5: expected in [0, 1] (0: off)",
+    ),
     "negative step time": (
         ("train", "debug=smoke", "actuator=pd", "sim.control_dt=-0.0025"),
         "sim.control_dt",
