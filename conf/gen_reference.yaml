@@ -23,6 +23,9 @@ gen_reference:
     std: 0.05                # clean action stays the label; rad, on every joint target (0: off)
     spread: constant         # constant: every env at std; linear: env i at std * i / (N - 1)
     hold_steps: 1            # control steps each draw is held
+  delay_ms: 0.0              # control delays U[0, d] ms at every step (evaluate scenario=delay's),
+                             # d from 0 in the first environment to this in the last; the label
+                             # stays the action of the observed state (0: off)
   schedule:                  # in every environment, one after another; restart: a fresh stance.
     # Starts and stops at every speed, not only steady gaits: a clone of data where every
     # command began from a fresh stance stood still when a command came while it stood, and one

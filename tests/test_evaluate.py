@@ -13,9 +13,9 @@ import torch
 from conftest import actuator_config
 from test_cli import REPO, gcpo, run_dirs
 
+from gcpo_cli.env.delay import DelayLine
 from gcpo_cli.errors import GcpoError
 from gcpo_cli.evaluate import metrics, summaries
-from gcpo_cli.evaluate.runner import DelayLine
 from gcpo_cli.evaluate.scenario import Perturbation, check, variants
 from gcpo_cli.hydra_app import resolved
 from gcpo_cli.hydra_configs import compose

@@ -121,6 +121,7 @@ def test_layout_and_robot_mismatch_are_refused(smoke_dataset, default_cfg, tmp_p
     ("arg", "needle"),
     [
         ("gen_reference.num_envs=0", "gen_reference.num_envs"),
+        ("gen_reference.delay_ms=-5", "gen_reference.delay_ms"),
         ("gen_reference.name=../escape", "gen_reference.name"),
         (
             "gen_reference.schedule=[{command:[0.5,0.0],duration_s:1.0}]",
@@ -185,3 +186,30 @@ def test_steps_since_start_counts_from_each_move_after_standing():
     # moving from standing at 2 and at 6 (0.5 -> 0.4 is a change of speed, not a start); the
     # second episode starts moving at its first step
     assert got == [far, far, 0, 1, 2, far, 0, 1, 2, 3, 4, 0, 1]
+
+
+def test_delayed_recording_applies_an_earlier_label_and_keeps_the_prompt_one(tmp_path):
+    """gen_reference.delay_ms: the first environment runs without delay, the last one's drives
+    get at every step one of the labels of the last round(17.5 ms / 2.5 ms) = 7 steps, late on
+    most steps; the label is the action of the state observed."""
+    res = gcpo(
+        "gen-reference",
+        "debug=smoke",
+        "actuator=sea",
+        "gen_reference.name=late",
+        "gen_reference.action_noise.std=0",
+        "gen_reference.delay_ms=17.5",
+        cwd=tmp_path,
+    )
+    assert res.returncode == 0, res.stderr
+    table = pd.read_parquet(tmp_path / "data" / "reference" / "late.parquet")
+    prompt, late = (table[table["env"] == e].sort_values("step") for e in (0, 1))
+    np.testing.assert_array_equal(prompt[EXECUTED_COLUMNS].to_numpy(), prompt[ACTION_COLUMNS])
+    label, executed = late[ACTION_COLUMNS].to_numpy(), late[EXECUTED_COLUMNS].to_numpy()
+    lag = []
+    for t in range(7, len(late)):
+        k = [j for j in range(8) if np.array_equal(executed[t], label[t - j])]
+        assert k, f"step {t}: the drives got no label of the last 7 steps"
+        lag.append(k[0])
+    assert np.mean(np.array(lag) > 0) > 0.8 and max(lag) == 7  # U[0, 17.5] ms: mostly late
+    assert np.mean(lag) == pytest.approx(3.5, abs=0.5)

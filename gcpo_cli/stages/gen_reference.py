@@ -7,7 +7,10 @@ joint targets while its clean action stays the label (DART, Laskey et al. 2017):
 holds the states a clone's own small errors lead to, with the teacher's correction as the label.
 Cloned from clean data, a policy that matched the trot to an MSE of 1e-5 rad² did not walk (it
 never saw a state off the trot's own path); from σ = 0.05 rad data it did (issue "A policy that
-walks", item 4). The executed targets are recorded too (``executed_<joint>``).
+walks", item 4). With ``gen_reference.delay_ms`` > 0 the executed targets also reach the
+drives late, as in the paper's delay experiment, so that D holds the states delays lead to (a
+clone of nominal data fell under delays its teacher rode out). The executed targets are recorded
+too (``executed_<joint>``).
 Falls (eta terminations) are cut from the dataset with the ``fall_cut_s`` before them and
 counted; the statistics per segment go to ``summary.json``, the sidecar and a printed table.
 """
@@ -29,6 +32,7 @@ from rich.table import Table
 
 from gcpo_cli.control.trot import TrotController, TrotParams
 from gcpo_cli.env.commands import Segment, parse_schedule
+from gcpo_cli.env.delay import DelayLine
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names, obs_slices
 from gcpo_cli.env.randomize import draw_command
@@ -46,6 +50,7 @@ from gcpo_cli.reference.dataset import (
 from gcpo_cli.runs import data_name, run_dir, save_config, seed_everything, write_json
 
 _CMD = obs_slices()["command"]
+_Q = obs_slices()["joint_position"]
 
 
 @dataclass(frozen=True)
@@ -104,6 +109,13 @@ class NoiseInjector:
         return action + self.noise
 
 
+def delays(delay_ms: float, n: int) -> np.ndarray:
+    """(n,) each environment's largest control delay: from 0 in the first to ``delay_ms`` in the
+    last, so that the data mixes prompt and late drives (the delay drawn from U[0, d] ms at every
+    step, as the paper's delay experiment and ``gcpo evaluate scenario=delay`` apply it)."""
+    return delay_ms * np.arange(n) / max(n - 1, 1)
+
+
 def schedule(cfg: DictConfig, env: EnvConfig, rng: np.random.Generator) -> list[Segment]:
     """The configured segments, then ``random_segments`` drawn as training draws its commands
     (the task's ranges; with ``task.command_axes=one`` one axis at a time)."""
@@ -129,6 +141,7 @@ def validate(cfg: DictConfig) -> None:
         g.random_segments,
         "an integer >= 0",
     )
+    require(g.delay_ms >= 0, "gen_reference.delay_ms", g.delay_ms, "a delay >= 0 ms (0: off)")
     require(
         g.settle_s >= 0 and g.fall_cut_s >= 0,
         "gen_reference.settle_s/fall_cut_s",
@@ -161,6 +174,7 @@ def run(cfg: DictConfig) -> None:
     env = make_vector_env(n, env_cfg, workers=g.workers)
     trot = TrotController.for_env(env_cfg, n, TrotParams.from_config(cfg.controller))
     noise = NoiseInjector(_action_noise(cfg), n, int(cfg.seed))
+    delay = DelayLine(delays(g.delay_ms, n), dt, np.random.default_rng([int(cfg.seed), 0xDE1A]))
     log = _Log(n)
     start = time.perf_counter()
     obs = None
@@ -172,13 +186,14 @@ def run(cfg: DictConfig) -> None:
                 seed = int(cfg.seed) if obs is None else None
                 obs, _ = env.reset(seed=seed, options={"command": command})
                 trot.reset(np.arange(n))
+                delay.reset(np.arange(n), obs[:, _Q])
                 log.new_episodes(np.arange(n))
             else:
                 env.set_command(command)
                 obs[:, _CMD] = command
             for t in range(seg.steps):
                 action = trot.act(obs)
-                executed = noise(action)
+                executed, _ = delay(noise(action))
                 next_obs, _, terminated, truncated, info = env.step(executed)
                 log.add(
                     k,
@@ -196,6 +211,7 @@ def run(cfg: DictConfig) -> None:
                 if done.any():  # a fall: a fresh stance, same segment command
                     ids = np.flatnonzero(done)
                     trot.reset(ids)
+                    delay.reset(ids, next_obs[ids][:, _Q])
                     env.set_command(command)
                     next_obs[ids, _CMD] = seg.command
                     log.new_episodes(ids)
