@@ -6,9 +6,10 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
-from conftest import configured, make_batch, sea_params
+from conftest import actuator_config, configured, make_batch, sea_params
 
 from gcpo_cli.actuator.analytic import SeaDrive, SeaParams
+from gcpo_cli.actuator.factory import make_actuator
 from gcpo_cli.actuator.fit import TrainParams, fit, predict, rmse, samples, split_blocks
 from gcpo_cli.actuator.logs import DriveSegment, read_log, segment_series, write_log
 from gcpo_cli.actuator.network import HISTORY, ActuatorNet, load, save
@@ -167,6 +168,45 @@ def test_env_runs_the_network_on_its_input_history(tmp_path, rng):
             net(torch.as_tensor(x.reshape(-1, 6), dtype=torch.float32)).numpy().reshape(2, 12)
         )
     np.testing.assert_allclose(info["torque"], np.clip(expected, -35, 35), rtol=1e-5, atol=1e-5)
+
+
+def test_a_gain_scale_row_per_instance_weakens_only_that_instance(tmp_path, rng):
+    """position_gain_scale as one row per instance of the whole batch (gen-reference's weak
+    drives): a worker's instances take their own rows; a 12-factor list is every row."""
+    net = ActuatorNet([16])
+    net.set_normaliser(rng.normal(0, 0.1, (100, 6)), rng.normal(0, 10, 100))
+    save(net, tmp_path / "drive.pt", spacing=2, meta={})
+    rows = np.ones((3, 12))
+    rows[1, 4] = 0.5  # the batch's instance 1: this worker's first
+    kinds = (
+        actuator_config("pd", kd=0.0),
+        actuator_config("sea", kd=0.0),
+        actuator_config("net", path=str(tmp_path / "drive.pt")),
+    )
+    q, target = np.zeros((2, 12)), np.full((2, 12), 0.1)
+
+    def torques(act, **kw):
+        drives = make_actuator(act, 2, **kw)
+        drives.reset(np.arange(2), q)
+        for _ in range(5):  # the sea drive's delay and lag
+            tau = drives(target, q, q, np.full(2, DT))
+        return tau
+
+    for kind in kinds:
+        full = torques(kind)
+        weak = torques({**kind, "position_gain_scale": rows.tolist()}, rows=slice(1, 3))
+        others = np.arange(12) != 4
+        np.testing.assert_array_equal(weak[0, others], full[0, others])
+        np.testing.assert_array_equal(weak[1], full[1])
+        assert abs(weak[0, 4]) < 0.9 * abs(full[0, 4]), kind["type"]
+        if kind["type"] != "net":  # the analytic drives: exactly half the proportional torque
+            np.testing.assert_allclose(weak[0, 4], 0.5 * full[0, 4], rtol=1e-6)
+        one = torques({**kind, "position_gain_scale": rows[1].tolist()})  # every instance
+        np.testing.assert_array_equal(one[1], weak[0])
+    with pytest.raises(GcpoError, match="position_gain_scale"):
+        make_actuator({**kinds[0], "position_gain_scale": rows.tolist()}, 2, rows=slice(2, 4))
+    with pytest.raises(GcpoError, match="a row of 12 per environment"):
+        make_actuator({**kinds[0], "position_gain_scale": [[1.0] * 12, [1.0] * 11]}, 2)
 
 
 def write_csv(path, rows: dict) -> None:

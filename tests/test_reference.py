@@ -14,8 +14,9 @@ from gcpo_cli.errors import GcpoError
 from gcpo_cli.hydra_app import resolved
 from gcpo_cli.hydra_configs import compose
 from gcpo_cli.reference.dataset import ACTION_COLUMNS, EXECUTED_COLUMNS, columns, load_dataset
+from gcpo_cli.reference.perturbations import ActionNoise, NoiseInjector, WeakDrives
 from gcpo_cli.robot import JOINT_NAMES
-from gcpo_cli.stages.gen_reference import ActionNoise, NoiseInjector, schedule
+from gcpo_cli.stages.gen_reference import schedule
 from tests.conftest import configured, trot_batch
 from tests.test_cli import gcpo, run_dirs
 
@@ -122,6 +123,8 @@ def test_layout_and_robot_mismatch_are_refused(smoke_dataset, default_cfg, tmp_p
     [
         ("gen_reference.num_envs=0", "gen_reference.num_envs"),
         ("gen_reference.delay_ms=-5", "gen_reference.delay_ms"),
+        ("gen_reference.weak_drives.share=1.5", "gen_reference.weak_drives.share"),
+        ("gen_reference.weak_drives.gain=0", "gen_reference.weak_drives.gain"),
         ("gen_reference.name=../escape", "gen_reference.name"),
         (
             "gen_reference.schedule=[{command:[0.5,0.0],duration_s:1.0}]",
@@ -213,3 +216,47 @@ def test_delayed_recording_applies_an_earlier_label_and_keeps_the_prompt_one(tmp
         lag.append(k[0])
     assert np.mean(np.array(lag) > 0) > 0.8 and max(lag) == 7  # U[0, 17.5] ms: mostly late
     assert np.mean(lag) == pytest.approx(3.5, abs=0.5)
+
+
+def test_weak_drives_by_hand():
+    """One drive weakened in each of the first round(share N) environments, different drives in
+    turn, over the actuator's own gain scale; none at share 0."""
+    weak = WeakDrives(share=0.5, gain=0.5)
+    names = weak.drives(5, seed=3)
+    assert names[3:] == [None, None] and len(set(names[:3])) == 3
+    assert names == weak.drives(5, seed=3) and names != weak.drives(5, seed=4)  # seeded
+    base = np.full(12, 2.0)
+    scale = weak.gain_scales(5, 3, base.tolist())
+    for row, name in zip(scale, names, strict=True):
+        expected = base.copy()
+        if name is not None:
+            expected[JOINT_NAMES.index(name)] = 1.0
+        np.testing.assert_array_equal(row, expected)
+    assert WeakDrives(share=0.0, gain=0.5).gain_scales(5, 3, None) is None
+    assert len(set(WeakDrives(share=1.0, gain=0.5).drives(12, seed=0))) == 12
+
+
+def test_a_weak_drive_recording_sags_that_joint_in_its_environment_only(tmp_path):
+    """gen_reference.weak_drives: the first of two environments has one drive at half its gain;
+    without noise the two run the same commands from the same stance, so only the weak joint's
+    following error tells them apart at first, and it is the larger one."""
+    res = gcpo(
+        "gen-reference",
+        "debug=smoke",
+        "actuator=sea",
+        "gen_reference.name=weak",
+        "gen_reference.action_noise.std=0",
+        "gen_reference.weak_drives.share=0.5",
+        cwd=tmp_path,
+    )
+    assert res.returncode == 0, res.stderr
+    sidecar = json.loads((tmp_path / "data" / "reference" / "weak.json").read_text())
+    name, nominal = sidecar["weak_drive"]
+    assert name in JOINT_NAMES and nominal is None
+    table = pd.read_parquet(tmp_path / "data" / "reference" / "weak.parquet")
+    weak_env, full_env = (table[table["env"] == e].sort_values("step").head(200) for e in (0, 1))
+    error = {
+        e: (t[f"target_{name}"] - t[f"joint_position_{name}"]).abs().mean()
+        for e, t in ((0, weak_env), (1, full_env))
+    }
+    assert error[0] > 1.15 * error[1], error  # 0.37 against 0.28 rad when written

@@ -9,6 +9,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
+import numpy as np
+
 from gcpo_cli.actuator.analytic import SeaParams
 from gcpo_cli.errors import GcpoError, require
 
@@ -34,8 +36,14 @@ def check(act: Mapping) -> None:
         require(ok, "actuator.feedforward_gravity", ff, "a share in [0, 2]")
     scale = act.get("position_gain_scale")
     if scale is not None:
-        ok = len(scale) == 12 and all(0 < float(v) <= 10 for v in scale)
-        require(ok, "actuator.position_gain_scale", scale, "12 factors in (0, 10], one per joint")
+        try:
+            arr = np.asarray(scale, dtype=float)
+            in_range = bool(((arr > 0) & (arr <= 10)).all())
+            ok = arr.ndim in (1, 2) and arr.shape[-1] == 12 and in_range
+        except (TypeError, ValueError):  # ragged rows, or not numbers
+            ok = False
+        expected = "12 factors in (0, 10], one per joint, or a row of 12 per environment"
+        require(ok, "actuator.position_gain_scale", scale, expected)
     if kind == "net" and not Path(str(act.get("path"))).is_file():
         stem = Path(str(act.get("path"))).stem
         raise GcpoError(

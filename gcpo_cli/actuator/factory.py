@@ -29,17 +29,20 @@ def stance_gravity_torque(robot: RobotDescription) -> np.ndarray:
     return -np.einsum("lcj,c->lj", jac, force).reshape(12)
 
 
-def make_actuator(act: Mapping, num_envs: int, robot: RobotDescription | None = None):
+def make_actuator(
+    act: Mapping, num_envs: int, robot: RobotDescription | None = None, rows: slice | None = None
+):
     """IdealPD, SeaDrive or NetActuator for ``num_envs`` instances.
 
-    ``position_gain_scale`` (12 factors, optional) weakens or stiffens single drives, as the
-    paper's weak-actuator test does (gain 24 instead of 48: factor 0.5). The analytic drives
-    scale their kp; the network, which has no gain parameter, sees its position-error inputs
-    scaled instead: exact for the proportional part of the drive it learnt, an emulation beyond.
+    ``position_gain_scale`` (optional) weakens or stiffens single drives, as the paper's
+    weak-actuator test does (gain 24 instead of 48: factor 0.5): 12 factors for every instance,
+    or one row of 12 per instance of the whole batch, of which ``rows`` are this one's (a worker's
+    share; default the first ``num_envs``). The analytic drives scale their kp; the network,
+    which has no gain parameter, sees its position-error inputs scaled instead: exact for the
+    proportional part of the drive it learnt, an emulation beyond.
     """
     check(act)
-    scale = act.get("position_gain_scale")
-    scale = None if scale is None else np.asarray(scale, dtype=float)
+    scale = gain_scales(act.get("position_gain_scale"), num_envs, rows)
     if act["type"] == "pd":
         kp = float(act["kp"])
         return IdealPD(kp if scale is None else kp * scale, float(act["kd"]))
@@ -56,3 +59,16 @@ def make_actuator(act: Mapping, num_envs: int, robot: RobotDescription | None = 
     from gcpo_cli.actuator.network import NetActuator  # torch only when the network is used
 
     return NetActuator(act["path"], num_envs, error_scale=scale)
+
+
+def gain_scales(scale, num_envs: int, rows: slice | None) -> np.ndarray | None:
+    """(num_envs, 12) position-gain factors of ``position_gain_scale`` (None: nominal)."""
+    if scale is None:
+        return None
+    scale = np.asarray(scale, dtype=float)
+    if scale.ndim == 1:
+        return np.broadcast_to(scale, (num_envs, 12)).copy()
+    mine = scale[slice(0, num_envs) if rows is None else rows]
+    expected = f"one row per environment: {num_envs} here, of rows {rows}"
+    require(len(mine) == num_envs, "actuator.position_gain_scale", f"{len(scale)} rows", expected)
+    return mine

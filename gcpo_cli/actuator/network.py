@@ -135,9 +135,12 @@ class NetActuator:
         self, path: str | Path, num_envs: int, error_scale: np.ndarray | None = None
     ) -> None:
         net, self.spacing, self.meta = load(path)
-        # per-joint factor on the position error (a weakened drive), tiled over the instances
+        # per-joint factor on the position error (a weakened drive): (12,) for every instance or
+        # (num_envs, 12), flattened as the rows of the history are
         self._error_scale = (
-            None if error_scale is None else np.tile(np.asarray(error_scale, np.float32), num_envs)
+            None
+            if error_scale is None
+            else np.broadcast_to(np.asarray(error_scale, np.float32), (num_envs, 12)).reshape(-1)
         )
         linear = [m for m in net.mlp if isinstance(m, nn.Linear)]
         self._layers = [

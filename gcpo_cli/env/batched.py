@@ -106,7 +106,8 @@ class BatchedANYmalEnv(VectorEnv):
         self.noise_scale = cfg.randomization.noise_scale
         self.reward_scale = cfg.curriculum_scale
         self.sim = make_sim(cfg, num_envs)
-        self.actuator = make_actuator(cfg.actuator, num_envs, cfg.robot)
+        mine = slice(env_offset, env_offset + num_envs)  # of a per-instance gain scale
+        self.actuator = make_actuator(cfg.actuator, num_envs, cfg.robot, mine)
         self._spawn(None)
         n = num_envs
         self.draws: list[EpisodeDraw | None] = [None] * n

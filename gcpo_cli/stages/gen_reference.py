@@ -9,8 +9,10 @@ Cloned from clean data, a policy that matched the trot to an MSE of 1e-5 rad² d
 never saw a state off the trot's own path); from σ = 0.05 rad data it did (issue "A policy that
 walks", item 4). With ``gen_reference.delay_ms`` > 0 the executed targets also reach the
 drives late, as in the paper's delay experiment, so that D holds the states delays lead to (a
-clone of nominal data fell under delays its teacher rode out). The executed targets are recorded
-too (``executed_<joint>``).
+clone of nominal data fell under delays its teacher rode out); with
+``gen_reference.weak_drives.share`` > 0 one drive per environment is weakened in that share of
+them, as in the paper's weak-actuator test (``gcpo_cli/reference/perturbations.py``). The
+executed targets are recorded too (``executed_<joint>``).
 Falls (eta terminations) are cut from the dataset with the ``fall_cut_s`` before them and
 counted; the statistics per segment go to ``summary.json``, the sidecar and a printed table.
 """
@@ -20,7 +22,6 @@ from __future__ import annotations
 import dataclasses
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -47,73 +48,24 @@ from gcpo_cli.reference.dataset import (
     columns,
     write_dataset,
 )
+from gcpo_cli.reference.perturbations import (
+    ActionNoise,
+    NoiseInjector,
+    WeakDrives,
+    delays,
+)
 from gcpo_cli.runs import data_name, run_dir, save_config, seed_everything, write_json
 
 _CMD = obs_slices()["command"]
 _Q = obs_slices()["joint_position"]
 
 
-@dataclass(frozen=True)
-class ActionNoise:
-    """DART's injected noise: N(0, std_i²) per joint target, std_i set per environment by
-    ``spread`` (``constant``: every environment at ``std``; ``linear``: from 0 in the first
-    environment to ``std`` in the last, so the data mixes clean and perturbed runs), redrawn
-    every ``hold_steps`` control steps and held in between. Every key required
-    (conf/gen_reference.yaml holds the values)."""
-
-    std: float
-    spread: str
-    hold_steps: int
-
-    def __post_init__(self) -> None:
-        require(self.std >= 0, "gen_reference.action_noise.std", self.std, "a std >= 0 rad")
-        require(
-            self.spread in ("constant", "linear"),
-            "gen_reference.action_noise.spread",
-            self.spread,
-            "constant or linear",
-        )
-        require(
-            isinstance(self.hold_steps, int) and self.hold_steps >= 1,
-            "gen_reference.action_noise.hold_steps",
-            self.hold_steps,
-            "an integer >= 1",
-        )
-
-    def stds(self, n: int) -> np.ndarray:
-        """(n, 1) the noise std of each environment."""
-        if self.spread == "linear" and n > 1:
-            return (self.std * np.arange(n) / (n - 1))[:, None]
-        return np.full((n, 1), self.std)
-
-
 def _action_noise(cfg: DictConfig) -> ActionNoise:
     return from_group(ActionNoise, cfg.gen_reference.action_noise, "gen_reference.action_noise")
 
 
-class NoiseInjector:
-    """The executed targets a* + noise of :class:`ActionNoise`, drawn from its own stream."""
-
-    def __init__(self, p: ActionNoise, n: int, seed: int) -> None:
-        self.p, self.std = p, p.stds(n)
-        self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0xDA27]))
-        self.noise = np.zeros((n, 12))
-        self.t = 0
-
-    def __call__(self, action: np.ndarray) -> np.ndarray:
-        if self.p.std == 0:
-            return action
-        if self.t % self.p.hold_steps == 0:
-            self.noise = self.rng.standard_normal(self.noise.shape) * self.std
-        self.t += 1
-        return action + self.noise
-
-
-def delays(delay_ms: float, n: int) -> np.ndarray:
-    """(n,) each environment's largest control delay: from 0 in the first to ``delay_ms`` in the
-    last, so that the data mixes prompt and late drives (the delay drawn from U[0, d] ms at every
-    step, as the paper's delay experiment and ``gcpo evaluate scenario=delay`` apply it)."""
-    return delay_ms * np.arange(n) / max(n - 1, 1)
+def _weak_drives(cfg: DictConfig) -> WeakDrives:
+    return from_group(WeakDrives, cfg.gen_reference.weak_drives, "gen_reference.weak_drives")
 
 
 def schedule(cfg: DictConfig, env: EnvConfig, rng: np.random.Generator) -> list[Segment]:
@@ -157,6 +109,7 @@ def validate(cfg: DictConfig) -> None:
     schedule(cfg, env, np.random.default_rng(0))
     TrotParams.from_config(cfg.controller)
     _action_noise(cfg)
+    _weak_drives(cfg)
 
 
 def run(cfg: DictConfig) -> None:
@@ -171,6 +124,11 @@ def run(cfg: DictConfig) -> None:
     plain["task"]["max_episode_steps"], plain["task"]["resample_s"] = steps, None  # the sidecar's
     env_cfg = dataclasses.replace(env_cfg, max_episode_steps=steps, resample_steps=None)
     n = g.num_envs
+    weak = _weak_drives(cfg)
+    scales = weak.gain_scales(n, int(cfg.seed), env_cfg.actuator.get("position_gain_scale"))
+    if scales is not None:  # one row per environment; the teacher keeps the nominal gain
+        actuator = {**env_cfg.actuator, "position_gain_scale": scales.tolist()}
+        env_cfg = dataclasses.replace(env_cfg, actuator=actuator)
     env = make_vector_env(n, env_cfg, workers=g.workers)
     trot = TrotController.for_env(env_cfg, n, TrotParams.from_config(cfg.controller))
     noise = NoiseInjector(_action_noise(cfg), n, int(cfg.seed))
@@ -233,6 +191,8 @@ def run(cfg: DictConfig) -> None:
         "control_dt": dt,
         "schedule": [{"command": s.command.tolist(), "duration_s": s.steps * dt} for s in segments],
         "action_noise": OmegaConf.to_container(g.action_noise, resolve=True),
+        "delay_ms": [float(d) for d in delays(g.delay_ms, n)],  # each environment's largest
+        "weak_drive": weak.drives(n, int(cfg.seed)),  # each environment's (None: nominal)
         "segments": stats,
         "rows": len(table),
         "falls": int(fell.sum()),
