@@ -13,7 +13,10 @@ final figures and the wall time. Then each learner's policy
 and the trot controller go through ``gcpo evaluate scenario=tracking`` (8 episodes, seed 0). The
 policy is chosen among the best ``train.eval.keep`` periodic evaluations' checkpoints
 (``experiment=walk``: 4) by the same scenario under another seed (1000 + ``--seed``): fewest
-falls, then the lowest worst settled forward RMS; without kept checkpoints, ``best.pt``.
+falls, then the lowest worst settled forward RMS; without kept checkpoints, ``best.pt``. The
+chosen policy then goes through each scenario of ``--robustness`` (default ``delay`` and
+``weak_actuator``, the paper's perturbations its clones fell under; ``none``: skip), its falls and
+forward RMS per grid point into the results.
 ``--teacher`` names the controller option (``conf/controller``) that records the reference data
 and is the baseline (default ``trot_omni_quick``, the shipped policy's teacher). ``--sim`` picks
 the engine of every stage it runs: the teacher's data, the training and every evaluation
@@ -183,6 +186,30 @@ def _evaluate(cwd: Path, where: Path, net: Path, agent: list[str]) -> None:
     )
 
 
+def robustness(
+    cwd: Path, where: Path, net: Path, checkpoint: Path, scenario: str, reuse: bool, sim: str
+) -> dict:
+    """Falls and forward RMS of ``checkpoint`` at every grid point of ``scenario`` (its own
+    episodes and seed, as ``gcpo evaluate scenario=<name>`` runs it by hand)."""
+    variants = where / "policy" / scenario / "variants.csv"
+    if not (reuse and variants.is_file()):
+        gcpo(
+            cwd,
+            "evaluate",
+            f"checkpoint={checkpoint}",
+            f"scenario={scenario}",
+            "evaluate.compare_trot=false",
+            f"actuator.path={net}",
+            f"sim={sim}",
+            f"hydra.run.dir={where}",
+        )
+    frame = pd.read_csv(variants)
+    return {
+        str(row["label"]): {"falls": int(row["falls"]), "rms_forward": round(row["rms_forward"], 4)}
+        for _, row in frame.iterrows()
+    }
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", type=Path, default=Path("outputs/bench/learning"))
@@ -190,6 +217,11 @@ def main() -> None:
     parser.add_argument("--algos", default="gcpo,cppo,ppo,rsl_rl")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--budget", type=int, default=2_000_000)
+    parser.add_argument(
+        "--robustness",
+        default="delay,weak_actuator",
+        help="evaluate scenarios the chosen policy goes through (none: skip)",
+    )
     parser.add_argument(
         "--override", action="append", default=[], help="a Hydra override for every train run"
     )
@@ -307,6 +339,18 @@ def main() -> None:
         results[algo]["tracking"] = tracking(
             out, out / "evaluate" / algo, net, chosen, args.reuse, args.teacher, args.sim
         )
+        results[algo]["robustness"] = {
+            name: robustness(
+                out,
+                out / "evaluate" / algo / "robustness" / name,
+                net,
+                chosen,
+                name,
+                args.reuse,
+                args.sim,
+            )
+            for name in ([] if args.robustness == "none" else args.robustness.split(","))
+        }
     trot = tracking(out, out / "evaluate" / "trot", net, None, args.reuse, args.teacher, args.sim)
     results["trot"] = {"tracking": trot}
     _plot(curves, teacher, out / "learning.png")
@@ -344,6 +388,16 @@ def _markdown(results: dict) -> str:
         "final_eval_kappa_joint_speed_pct",
     ):
         rows.append(f"| {key} | " + " | ".join(str(results[a].get(key)) for a in learners) + " |")
+    scenarios = dict.fromkeys(k for a in learners for k in results[a].get("robustness", {}))
+    for name in scenarios:  # the chosen policy's falls per grid point
+        cells = [
+            ", ".join(
+                f"{label or 'nominal'}: {v['falls']}"
+                for label, v in results[a].get("robustness", {}).get(name, {}).items()
+            )
+            for a in learners
+        ]
+        rows.append(f"| {name} falls | " + " | ".join(cells) + " |")
     return "\n".join(rows) + "\n"
 
 
