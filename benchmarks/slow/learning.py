@@ -12,11 +12,12 @@ included) to a settled forward RMS <= 0.15 m/s at every evaluated command with n
 final figures and the wall time. Then each learner's policy
 and the trot controller go through ``gcpo evaluate scenario=tracking`` (8 episodes, seed 0). The
 policy is chosen among the best ``train.eval.keep`` periodic evaluations' checkpoints
-(``experiment=walk``: 4) by the same scenario under another seed (1000 + ``--seed``): fewest
-falls, then the lowest worst settled forward RMS; without kept checkpoints, ``best.pt``. The
-chosen policy then goes through each scenario of ``--robustness`` (default ``delay`` and
-``weak_actuator``, the paper's perturbations its clones fell under; ``none``: skip), its falls and
-forward RMS per grid point into the results.
+(``experiment=walk``: 4) under another seed (1000 + ``--seed``) by the tracking scenario and the
+scenarios of ``--robustness`` (default ``delay`` and ``weak_actuator``, the paper's perturbations
+the clones fell under; ``none``: tracking alone): fewest falls in all of them, then two feet
+down on >= 99 % of the tracking steps, then the lowest worst settled forward RMS; without kept
+checkpoints, ``best.pt``. The chosen policy goes through the same scenarios at seed 0 for the
+report, its falls and forward RMS per grid point into the results.
 ``--teacher`` names the controller option (``conf/controller``) that records the reference data
 and is the baseline (default ``trot_omni_quick``, the shipped policy's teacher). ``--sim`` picks
 the engine of every stage it runs: the teacher's data, the training and every evaluation
@@ -44,6 +45,7 @@ from gcpo_cli.rl.algorithm import AlgParams, plan
 
 MACHINE = f"{platform.machine()} {os.cpu_count()} cores, {platform.python_version()}"
 THRESHOLD = 0.15
+TWO_FEET_PCT = 99.0  # issue 18: at least two feet down on this share of the tracking steps
 EVAL_COMMANDS = ("0.25_0_0", "0.5_0_0", "0.8_0_0")
 
 
@@ -152,10 +154,14 @@ def tracking(
     return {"segments": frame[keep].round(4).to_dict("records")}
 
 
-def select(cwd: Path, run: Path, net: Path, reuse: bool, seed: int, sim: str) -> tuple[Path, dict]:
-    """The kept checkpoint (``eval_*.pt``) that does best in the tracking scenario under
-    ``seed`` (the report's is 0, so the choice is not fitted to the figures reported), and
-    each candidate's (falls, worst settled forward RMS); ``best.pt`` if none was kept."""
+def select(
+    cwd: Path, run: Path, net: Path, reuse: bool, seed: int, sim: str, scenarios: list[str]
+) -> tuple[Path, dict]:
+    """The kept checkpoint (``eval_*.pt``) that does best under ``seed`` (the report's is 0, so
+    the choice is not fitted to the figures reported) and each candidate's score; ``best.pt`` if
+    none was kept. Best: fewest falls in the tracking scenario and the robustness ``scenarios``
+    together, then at least two feet down on ``TWO_FEET_PCT`` of the tracking steps (issue 18's
+    bar), then the lowest worst settled forward RMS."""
     candidates = sorted(run.glob("checkpoints/eval_*.pt"))
     if not candidates:
         return run / "checkpoints" / "best.pt", {}
@@ -168,10 +174,21 @@ def select(cwd: Path, run: Path, net: Path, reuse: bool, seed: int, sim: str) ->
         f = pd.read_csv(summary)
         forward = f[(f["command_forward"] > 0) & (f["command_lateral"] == 0)]
         forward = forward[forward["command_yaw_rate"] == 0]
-        worst = round(float(forward["rms_forward_settled"].max()), 4)
-        scores[checkpoint.name] = (int(f["falls"].sum()), worst)
-    chosen = min(scores, key=lambda name: scores[name])
-    return run / "checkpoints" / chosen, scores
+        feet = float(pd.read_csv(summary.with_name("variants.csv"))["two_feet_pct"].iloc[0])
+        score = {"tracking_falls": int(f["falls"].sum())}
+        for name in scenarios:
+            points = robustness(cwd, where / name, net, checkpoint, name, reuse, sim, seed)
+            score[f"{name}_falls"] = sum(v["falls"] for v in points.values())
+        score["falls"] = sum(score.values())
+        score["two_feet_pct"] = round(feet, 2)
+        score["worst_settled_rms"] = round(float(forward["rms_forward_settled"].max()), 4)
+        scores[checkpoint.name] = score
+
+    def rank(name: str) -> tuple:
+        s = scores[name]
+        return s["falls"], s["two_feet_pct"] < TWO_FEET_PCT, s["worst_settled_rms"]
+
+    return run / "checkpoints" / min(scores, key=rank), scores
 
 
 def _evaluate(cwd: Path, where: Path, net: Path, agent: list[str]) -> None:
@@ -187,10 +204,17 @@ def _evaluate(cwd: Path, where: Path, net: Path, agent: list[str]) -> None:
 
 
 def robustness(
-    cwd: Path, where: Path, net: Path, checkpoint: Path, scenario: str, reuse: bool, sim: str
+    cwd: Path,
+    where: Path,
+    net: Path,
+    checkpoint: Path,
+    scenario: str,
+    reuse: bool,
+    sim: str,
+    seed: int = 0,
 ) -> dict:
     """Falls and forward RMS of ``checkpoint`` at every grid point of ``scenario`` (its own
-    episodes and seed, as ``gcpo evaluate scenario=<name>`` runs it by hand)."""
+    episodes; seed 0 as ``gcpo evaluate scenario=<name>`` runs it by hand)."""
     variants = where / "policy" / scenario / "variants.csv"
     if not (reuse and variants.is_file()):
         gcpo(
@@ -201,6 +225,7 @@ def robustness(
             "evaluate.compare_trot=false",
             f"actuator.path={net}",
             f"sim={sim}",
+            f"seed={seed}",
             f"hydra.run.dir={where}",
         )
     frame = pd.read_csv(variants)
@@ -283,6 +308,7 @@ def main() -> None:
     teacher = int(round(sum(s["duration_s"] for s in meta["schedule"]) / meta["control_dt"]))
     teacher *= n_envs  # every step the teacher took, kept in the dataset or cut with a fall
     plans, _ = schedules(args.budget, teacher, args.seed, args.experiment)
+    scenarios = [] if args.robustness == "none" else args.robustness.split(",")
     results: dict[str, dict] = {}
     curves: dict[str, pd.DataFrame] = {}
     for algo in args.algos.split(","):
@@ -333,23 +359,26 @@ def main() -> None:
         results[algo] = summary(m, offset, wall, recorded if algo == "gcpo" else 0.0)
         if algo == "gcpo":
             results[algo]["teacher_steps"] = teacher
-        chosen, candidates = select(out, run, net, args.reuse, 1000 + args.seed, args.sim)
+        chosen, candidates = select(
+            out, run, net, args.reuse, 1000 + args.seed, args.sim, scenarios
+        )
         results[algo]["checkpoint"] = str(chosen)
         results[algo]["selection"] = candidates
+        report = out / "evaluate" / algo / chosen.stem  # --reuse: never another pick's figures
         results[algo]["tracking"] = tracking(
-            out, out / "evaluate" / algo, net, chosen, args.reuse, args.teacher, args.sim
+            out, report, net, chosen, args.reuse, args.teacher, args.sim
         )
         results[algo]["robustness"] = {
             name: robustness(
                 out,
-                out / "evaluate" / algo / "robustness" / name,
+                report / name,
                 net,
                 chosen,
                 name,
                 args.reuse,
                 args.sim,
             )
-            for name in ([] if args.robustness == "none" else args.robustness.split(","))
+            for name in scenarios
         }
     trot = tracking(out, out / "evaluate" / "trot", net, None, args.reuse, args.teacher, args.sim)
     results["trot"] = {"tracking": trot}
@@ -359,6 +388,7 @@ def main() -> None:
         "budget": args.budget,
         "overrides": args.override,
         "reference_overrides": args.reference_override,
+        "robustness": scenarios,
         "teacher": args.teacher,
         "experiment": args.experiment,
         "sim": args.sim,
