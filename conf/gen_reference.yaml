@@ -28,7 +28,8 @@ gen_reference:
                              # stays the action of the observed state (0: off)
   weak_drives:               # one drive at gain x its position gain in the first share of the
     share: 0.0               # environments (evaluate scenario=weak_actuator's; 0: off), the
-    gain: 0.5                # drives from a seeded permutation of the 12 (the paper: 24 of 48)
+    gain: 0.5                # drives from a seeded permutation of the 12 (the paper: 24 of 48);
+                             # 12 weak environments weaken each drive once (reference_robust)
   schedule:                  # in every environment, one after another; restart: a fresh stance.
     # Starts and stops at every speed, not only steady gaits: a clone of data where every
     # command began from a fresh stance stood still when a command came while it stood, and one

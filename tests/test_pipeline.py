@@ -205,6 +205,17 @@ def test_ship_copies_the_chosen_policy_with_the_command_that_made_it(workdir, tm
     )
     command = json.loads((fresh / "gcpo_policy.json").read_text())["command"]
     assert "--experiment walk_omni --sim mujoco --seed 1" in command
+    # the teacher's overrides, and the robustness figures beside the tracking ones
+    weak = {"LF_KFE kp24": {"falls": 0, "rms_forward": 0.1}}
+    gcpo = {**results["results"]["gcpo"], "robustness": {"weak_actuator": weak}}
+    with_teacher = {**results, "reference_overrides": ["gen_reference.delay_ms=17.5"]}
+    (bench / "results.json").write_text(json.dumps({**with_teacher, "results": {"gcpo": gcpo}}))
+    ship_again = [*ship, "--net", str(fresh / "anydrive.pt"), "--out", str(fresh)]
+    res = subprocess.run(ship_again, capture_output=True)
+    assert res.returncode == 0, res.stderr
+    info = json.loads((fresh / "gcpo_policy.json").read_text())
+    assert info["command"].endswith("--reference-override gen_reference.delay_ms=17.5")
+    assert info["evaluation"]["gcpo evaluate scenario=weak_actuator"] == weak
 
 
 def test_evaluate_runs_on_the_trained_policy_and_its_run_directory(workdir):

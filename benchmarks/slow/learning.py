@@ -19,7 +19,9 @@ down on >= 99 % of the tracking steps, then the lowest worst settled forward RMS
 checkpoints, ``best.pt``. The chosen policy goes through the same scenarios at seed 0 for the
 report, its falls and forward RMS per grid point into the results.
 ``--teacher`` names the controller option (``conf/controller``) that records the reference data
-and is the baseline (default ``trot_omni_quick``, the shipped policy's teacher). ``--sim`` picks
+and is the baseline (default ``trot_omni_quick``; the shipped policy's full command is in
+``pretrained/gcpo_policy.json``: teacher ``trot_force_torque``, its data what
+``--reference-override experiment=reference_robust`` composes). ``--sim`` picks
 the engine of every stage it runs: the teacher's data, the training and every evaluation
 (``--override`` reaches the training runs only; ``--reference-override`` the teacher's
 ``gen-reference`` only, e.g. its data recorded on randomised robots). Writes

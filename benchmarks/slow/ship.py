@@ -83,6 +83,7 @@ def main() -> None:
                 ),
                 f"--seed {results['seed']}",
                 *(f"--override {o}" for o in results["overrides"]),
+                *(f"--reference-override {o}" for o in results.get("reference_overrides", [])),
             ]
         ),
         "commit": results.get("commit") or args.commit or code_commit(),
@@ -95,6 +96,10 @@ def main() -> None:
         "evaluation": {
             "periodic (train.eval) at the pick": {"worst_settled_rms": picked_eval},
             "gcpo evaluate scenario=tracking, 8 episodes": gcpo["tracking"],
+            **{
+                f"gcpo evaluate scenario={name}": points
+                for name, points in gcpo.get("robustness", {}).items()
+            },
         },
         "machine": results["machine"],
     }

@@ -4,8 +4,10 @@ Each perturbation puts states into D that a clone's own errors, or the paper's t
 lead to, and the teacher's correction there is the label (DART, Laskey et al. 2017): noise on the
 executed targets (:class:`ActionNoise`), late drives (:func:`delays`, ``gen_reference.delay_ms``)
 and a weakened drive (:class:`WeakDrives`). A clone of nominal data fell under control delays and
-a weak knee that its teacher rode out; recorded with the delays it rode them out too, while the
-weak drives in the data did not teach it the weak knee (BENCHMARKS.md "Learning", 2026-12-22).
+a weak knee that its teacher rode out. Recorded with the delays it rode them out too
+(BENCHMARKS.md "Learning", 2026-12-22); with four weak drives, none of them the evaluated knee,
+it still fell with the weak knee, and with each of the twelve weak in one environment
+(``experiment=reference_robust``) its hCPPO policies walked through it (2026-12-24).
 """
 
 from __future__ import annotations
