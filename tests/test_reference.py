@@ -236,6 +236,18 @@ def test_weak_drives_by_hand():
     assert len(set(WeakDrives(share=1.0, gain=0.5).drives(12, seed=0))) == 12
 
 
+def test_reference_robust_weakens_every_drive_once_and_delays_the_rest():
+    """experiment=reference_robust (the shipped policy's data): the transitions schedule, each of
+    the twelve drives weak in exactly one environment, nominal ones left, delays to 17.5 ms."""
+    cfg = compose("gen_reference", ["experiment=reference_robust"])
+    g = cfg.gen_reference
+    transitions = compose("gen_reference", ["experiment=reference_transitions"]).gen_reference
+    assert g.schedule == transitions.schedule and g.delay_ms == 17.5
+    weak = WeakDrives(share=g.weak_drives.share, gain=g.weak_drives.gain)
+    names = weak.drives(g.num_envs, seed=int(cfg.seed))
+    assert sorted(n for n in names if n) == sorted(JOINT_NAMES) and None in names
+
+
 def test_a_weak_drive_recording_sags_that_joint_in_its_environment_only(tmp_path):
     """gen_reference.weak_drives: the first of two environments has one drive at half its gain;
     without noise the two run the same commands from the same stance, so only the weak joint's
