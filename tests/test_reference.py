@@ -236,7 +236,7 @@ def test_weak_drives_by_hand():
     assert len(set(WeakDrives(share=1.0, gain=0.5).drives(12, seed=0))) == 12
 
 
-def test_reference_robust_weakens_every_drive_once_and_delays_the_rest():
+def test_reference_robust_weakens_every_drive_once_under_the_delays():
     """experiment=reference_robust (the shipped policy's data): the transitions schedule, each of
     the twelve drives weak in exactly one environment, nominal ones left, delays to 17.5 ms."""
     cfg = compose("gen_reference", ["experiment=reference_robust"])

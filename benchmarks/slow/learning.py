@@ -361,9 +361,8 @@ def main() -> None:
         results[algo] = summary(m, offset, wall, recorded if algo == "gcpo" else 0.0)
         if algo == "gcpo":
             results[algo]["teacher_steps"] = teacher
-        chosen, candidates = select(
-            out, run, net, args.reuse, 1000 + args.seed, args.sim, scenarios
-        )
+        select_seed = 1000 + args.seed  # not the report's 0
+        chosen, candidates = select(out, run, net, args.reuse, select_seed, args.sim, scenarios)
         results[algo]["checkpoint"] = str(chosen)
         results[algo]["selection"] = candidates
         report = out / "evaluate" / algo / chosen.stem  # --reuse: never another pick's figures
@@ -371,15 +370,7 @@ def main() -> None:
             out, report, net, chosen, args.reuse, args.teacher, args.sim
         )
         results[algo]["robustness"] = {
-            name: robustness(
-                out,
-                report / name,
-                net,
-                chosen,
-                name,
-                args.reuse,
-                args.sim,
-            )
+            name: robustness(out, report / name, net, chosen, name, args.reuse, args.sim)
             for name in scenarios
         }
     trot = tracking(out, out / "evaluate" / "trot", net, None, args.reuse, args.teacher, args.sim)
