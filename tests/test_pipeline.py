@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 import signal
@@ -368,3 +369,33 @@ def test_train_refuses_missing_inputs(tmp_path):
     res = gcpo("train", "resume=nowhere", cwd=tmp_path)
     assert res.returncode == 2 and "resume" in res.stderr
     assert not (tmp_path / "outputs").exists()
+
+
+def test_the_learning_benchmark_picks_a_policy_at_the_walking_bar_before_fewer_falls():
+    """benchmarks/slow/learning.py ``rank``: the candidates of two real runs (BENCHMARKS.md
+    "Learning", 2026-12-24). Issue 18's bar (no tracking fall, two feet >= 99 %, RMS <= 0.10)
+    comes before the falls under the delays and the weak knee; among those at it, the falls."""
+    spec = importlib.util.spec_from_file_location("learning", REPO / "benchmarks/slow/learning.py")
+    learning = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(learning)
+
+    def score(tracking: int, falls: int, feet: float, rms: float) -> dict:
+        return {"tracking_falls": tracking, "falls": falls, "two_feet_pct": feet,
+                "worst_settled_rms": rms}  # fmt: skip
+
+    half_weak = {
+        "eval_448000.pt": score(0, 1, 99.78, 0.1338),
+        "eval_704000.pt": score(0, 1, 98.96, 0.1118),
+        "eval_1036800.pt": score(0, 7, 99.95, 0.0966),  # the only one at the bar
+    }
+    shipped = {
+        "eval_768000.pt": score(0, 3, 99.02, 0.053),
+        "eval_1280000.pt": score(0, 1, 99.35, 0.096),  # at the bar, fewest falls
+        "eval_1344000.pt": score(0, 3, 98.92, 0.053),  # fewer feet down than the bar
+        "eval_1356800.pt": score(0, 8, 99.75, 0.065),
+        "eval_9.pt": score(1, 1, 99.9, 0.05),  # fell in tracking: never at the bar
+    }
+    none_at_bar = {"a.pt": score(0, 4, 99.3, 0.123), "b.pt": score(0, 7, 99.7, 0.114)}
+    for scores, best in ((half_weak, "eval_1036800.pt"), (shipped, "eval_1280000.pt"),
+                         (none_at_bar, "a.pt")):  # fmt: skip
+        assert min(scores, key=lambda name: learning.rank(scores[name])) == best

@@ -14,8 +14,9 @@ and the trot controller go through ``gcpo evaluate scenario=tracking`` (8 episod
 policy is chosen among the best ``train.eval.keep`` periodic evaluations' checkpoints
 (``experiment=walk``: 4) under another seed (1000 + ``--seed``) by the tracking scenario and the
 scenarios of ``--robustness`` (default ``delay`` and ``weak_actuator``, the paper's perturbations
-the clones fell under; ``none``: tracking alone): fewest falls in all of them, then two feet
-down on >= 99 % of the tracking steps, then the lowest worst settled forward RMS; without kept
+the clones fell under; ``none``: tracking alone): one at issue 18's walking bar in tracking
+(no fall, two feet down on >= 99 % of the steps, settled RMS <= 0.10 m/s), then fewest falls in
+all of them, then the two-feet bar, then the lowest worst settled forward RMS; without kept
 checkpoints, ``best.pt``. The chosen policy goes through the same scenarios at seed 0 for the
 report, its falls and forward RMS per grid point into the results.
 ``--teacher`` names the controller option (``conf/controller``) that records the reference data
@@ -48,6 +49,7 @@ from gcpo_cli.rl.algorithm import AlgParams, plan
 MACHINE = f"{platform.machine()} {os.cpu_count()} cores, {platform.python_version()}"
 THRESHOLD = 0.15
 TWO_FEET_PCT = 99.0  # issue 18: at least two feet down on this share of the tracking steps
+WALK_RMS = 0.10  # issue 18: the shipped policy's settled forward RMS at every forward command
 EVAL_COMMANDS = ("0.25_0_0", "0.5_0_0", "0.8_0_0")
 
 
@@ -161,9 +163,13 @@ def select(
 ) -> tuple[Path, dict]:
     """The kept checkpoint (``eval_*.pt``) that does best under ``seed`` (the report's is 0, so
     the choice is not fitted to the figures reported) and each candidate's score; ``best.pt`` if
-    none was kept. Best: fewest falls in the tracking scenario and the robustness ``scenarios``
-    together, then at least two feet down on ``TWO_FEET_PCT`` of the tracking steps (issue 18's
-    bar), then the lowest worst settled forward RMS."""
+    none was kept. Best: one that meets issue 18's walking bar in the tracking scenario (no fall,
+    two feet down on ``TWO_FEET_PCT`` of the steps, settled forward RMS <= ``WALK_RMS`` at every
+    forward command), then fewest falls in the tracking scenario and the robustness
+    ``scenarios`` together, then the two-feet bar alone, then the lowest worst settled forward
+    RMS. The bar comes first because it is the specification: ranked by falls first, a run whose
+    only candidate at the bar fell under the delays picked one at 0.134 m/s RMS at 0.8 m/s
+    (BENCHMARKS.md "Learning", 2026-12-24, half the environments weak)."""
     candidates = sorted(run.glob("checkpoints/eval_*.pt"))
     if not candidates:
         return run / "checkpoints" / "best.pt", {}
@@ -185,12 +191,15 @@ def select(
         score["two_feet_pct"] = round(feet, 2)
         score["worst_settled_rms"] = round(float(forward["rms_forward_settled"].max()), 4)
         scores[checkpoint.name] = score
+    return run / "checkpoints" / min(scores, key=lambda name: rank(scores[name])), scores
 
-    def rank(name: str) -> tuple:
-        s = scores[name]
-        return s["falls"], s["two_feet_pct"] < TWO_FEET_PCT, s["worst_settled_rms"]
 
-    return run / "checkpoints" / min(scores, key=rank), scores
+def rank(score: dict) -> tuple:
+    """``select``'s order of a candidate's score (smaller is better): at the walking bar, falls,
+    at the two-feet bar, worst settled forward RMS."""
+    feet = score["two_feet_pct"] >= TWO_FEET_PCT
+    walks = score["tracking_falls"] == 0 and feet and score["worst_settled_rms"] <= WALK_RMS
+    return not walks, score["falls"], not feet, score["worst_settled_rms"]
 
 
 def _evaluate(cwd: Path, where: Path, net: Path, agent: list[str]) -> None:
