@@ -238,14 +238,15 @@ def test_weak_drives_by_hand():
 
 def test_reference_robust_weakens_every_drive_once_under_the_delays():
     """experiment=reference_robust (the shipped policy's data): the transitions schedule, each of
-    the twelve drives weak in exactly one environment, nominal ones left, delays to 17.5 ms."""
+    the twelve drives weak in exactly one environment, as many nominal ones, delays to 17.5 ms."""
     cfg = compose("gen_reference", ["experiment=reference_robust"])
     g = cfg.gen_reference
     transitions = compose("gen_reference", ["experiment=reference_transitions"]).gen_reference
     assert g.schedule == transitions.schedule and g.delay_ms == 17.5
     weak = WeakDrives(share=g.weak_drives.share, gain=g.weak_drives.gain)
     names = weak.drives(g.num_envs, seed=int(cfg.seed))
-    assert sorted(n for n in names if n) == sorted(JOINT_NAMES) and None in names
+    assert sorted(n for n in names if n) == sorted(JOINT_NAMES)
+    assert names.count(None) == len(JOINT_NAMES)
 
 
 def test_a_weak_drive_recording_sags_that_joint_in_its_environment_only(tmp_path):

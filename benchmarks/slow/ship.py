@@ -1,8 +1,8 @@
 """Copy the learning benchmark's best GCPO policy and its actuator network into ``pretrained/``.
 
 ``pretrained/gcpo_policy.pt`` is the benchmark's chosen GCPO checkpoint (``results.json``'s
-``checkpoint``: the best of the kept evaluations in the tracking scenario; ``best.pt`` before
-the benchmark chose) reduced to
+``checkpoint``: the kept evaluation its ``select`` picks; ``best.pt`` before the benchmark
+chose) reduced to
 what evaluation and fine-tuning need (the policy: weights, normaliser, log-std; no optimiser
 state), its config's ``actuator.path`` pointing at ``pretrained/anydrive.pt``, the network it
 was trained on. Each gets a JSON of provenance: the commands, the commit, the budget and the
@@ -68,7 +68,7 @@ def main() -> None:
     save_checkpoint(out / "gcpo_policy.pt", state, payload["arch"], config, info)
     policy_info = {
         "file": "pretrained/gcpo_policy.pt",
-        "what": f"the learning benchmark's GCPO {chosen.name}, chosen by the tracking scenario",
+        "what": f"the learning benchmark's GCPO {chosen.name}, its pick (scores: selection)",
         "selection": gcpo.get("selection", {}),
         "command": " ".join(
             [

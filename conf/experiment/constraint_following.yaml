@@ -15,12 +15,12 @@ reproduce:
                              # steps, then 2 x 2-4 min of evaluation)
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
-    reference: [gen-reference, gen_reference.name=auto, controller=trot_omni_quick,
-                "actuator.path={actuator:weights}"]
+    reference: [gen-reference, gen_reference.name=auto, controller=trot_force_torque,
+                experiment=reference_robust, "actuator.path={actuator:weights}"]
     gcpo: [train, experiment=guidance_ablation, algo=gcpo, "actuator.path={actuator:weights}",
            "train.reference={reference:dataset}"]
     ppo: [train, experiment=guidance_ablation, algo=ppo, "actuator.path={actuator:weights}",
-          algo.schedule.c_max=96000]
+          algo.schedule.c_max=166400]
     eval_gcpo: [evaluate, experiment=constraint_following, "checkpoint={gcpo}/checkpoints/best.pt",
                 "actuator.path={actuator:weights}"]
     eval_ppo: [evaluate, experiment=constraint_following, "checkpoint={ppo}/checkpoints/best.pt",

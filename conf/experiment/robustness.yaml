@@ -13,8 +13,8 @@ reproduce:
                              # then 11 min of evaluation measured with the cores shared)
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
-    reference: [gen-reference, gen_reference.name=auto, controller=trot_omni_quick,
-                "actuator.path={actuator:weights}"]
+    reference: [gen-reference, gen_reference.name=auto, controller=trot_force_torque,
+                experiment=reference_robust, "actuator.path={actuator:weights}"]
     gcpo: [train, experiment=guidance_ablation, algo=gcpo, "actuator.path={actuator:weights}",
            "train.reference={reference:dataset}"]
     evaluate: [evaluate, experiment=robustness, "checkpoint={gcpo}/checkpoints/best.pt",
