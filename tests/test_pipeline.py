@@ -372,9 +372,10 @@ def test_train_refuses_missing_inputs(tmp_path):
 
 
 def test_the_learning_benchmark_picks_a_policy_at_the_walking_bar_before_fewer_falls():
-    """benchmarks/slow/learning.py ``rank``: the candidates of two real runs (BENCHMARKS.md
-    "Learning", 2026-12-24). Issue 18's bar (no tracking fall, two feet >= 99 %, RMS <= 0.10)
-    comes before the falls under the delays and the weak knee; among those at it, the falls."""
+    """benchmarks/slow/learning.py ``rank``: candidates of three real runs (BENCHMARKS.md
+    "Learning", 2026-12-24) and made-up ones at the edges. Issue 18's bar (no tracking fall, two
+    feet >= 99 %, RMS <= 0.10) comes before the falls under the delays and the weak knee; among
+    those at it the falls, then the two feet, then the RMS."""
     spec = importlib.util.spec_from_file_location("learning", REPO / "benchmarks/slow/learning.py")
     learning = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(learning)
@@ -383,19 +384,31 @@ def test_the_learning_benchmark_picks_a_policy_at_the_walking_bar_before_fewer_f
         return {"tracking_falls": tracking, "falls": falls, "two_feet_pct": feet,
                 "worst_settled_rms": rms}  # fmt: skip
 
-    half_weak = {
+    robust24_s0 = {
         "eval_448000.pt": score(0, 1, 99.78, 0.1338),
         "eval_704000.pt": score(0, 1, 98.96, 0.1118),
+        "eval_960000.pt": score(0, 3, 99.99, 0.1235),
         "eval_1036800.pt": score(0, 7, 99.95, 0.0966),  # the only one at the bar
     }
-    shipped = {
+    robust16_s1 = {
         "eval_768000.pt": score(0, 3, 99.02, 0.053),
         "eval_1280000.pt": score(0, 1, 99.35, 0.096),  # at the bar, fewest falls
-        "eval_1344000.pt": score(0, 3, 98.92, 0.053),  # fewer feet down than the bar
+        "eval_1344000.pt": score(0, 3, 98.92, 0.053),
         "eval_1356800.pt": score(0, 8, 99.75, 0.065),
-        "eval_9.pt": score(1, 1, 99.9, 0.05),  # fell in tracking: never at the bar
     }
-    none_at_bar = {"a.pt": score(0, 4, 99.3, 0.123), "b.pt": score(0, 7, 99.7, 0.114)}
-    for scores, best in ((half_weak, "eval_1036800.pt"), (shipped, "eval_1280000.pt"),
-                         (none_at_bar, "a.pt")):  # fmt: skip
+    edges = {
+        "fell_in_tracking.pt": score(1, 1, 99.9, 0.05),
+        "few_feet.pt": score(0, 0, 98.99, 0.05),  # fewer falls, but under the two-feet bar
+        "at_the_rms.pt": score(0, 2, 99.0, 0.10),  # the bar's own edges count as at it
+    }
+    ties = {"a.pt": score(0, 2, 99.5, 0.09), "b.pt": score(0, 2, 99.5, 0.08)}
+    none_at_bar = {  # 12 of 16 weak, seed 0: the falls, then the two-feet bar
+        "eval_128000.pt": score(0, 4, 99.33, 0.123),
+        "eval_640000.pt": score(0, 7, 99.73, 0.114),
+        "more_falls.pt": score(0, 5, 98.0, 0.101),
+        "equal_falls.pt": score(0, 4, 98.5, 0.101),
+    }
+    for scores, best in ((robust24_s0, "eval_1036800.pt"), (robust16_s1, "eval_1280000.pt"),
+                         (edges, "at_the_rms.pt"), (ties, "b.pt"),
+                         (none_at_bar, "eval_128000.pt")):  # fmt: skip
         assert min(scores, key=lambda name: learning.rank(scores[name])) == best

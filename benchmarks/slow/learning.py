@@ -188,10 +188,16 @@ def select(
             points = robustness(cwd, where / name, net, checkpoint, name, reuse, sim, seed)
             score[f"{name}_falls"] = sum(v["falls"] for v in points.values())
         score["falls"] = sum(score.values())
-        score["two_feet_pct"] = round(feet, 2)
-        score["worst_settled_rms"] = round(float(forward["rms_forward_settled"].max()), 4)
+        score["two_feet_pct"] = feet
+        score["worst_settled_rms"] = float(forward["rms_forward_settled"].max())
         scores[checkpoint.name] = score
-    return run / "checkpoints" / min(scores, key=lambda name: rank(scores[name])), scores
+    best = min(scores, key=lambda name: rank(scores[name]))  # on the unrounded figures
+    for s in scores.values():
+        s["two_feet_pct"], s["worst_settled_rms"] = (
+            round(s["two_feet_pct"], 2),
+            round(s["worst_settled_rms"], 4),
+        )
+    return run / "checkpoints" / best, scores
 
 
 def rank(score: dict) -> tuple:

@@ -38,7 +38,7 @@ stand_below: 0.05          # below this ramped command (every axis, m/s and rad/
                            # in place at a zero command teaches a clone that cannot tell standing
                            # still (where it ends up) from stepping (what the data shows):
                            # measured, such clones stood when a command came after a stop.
-# Stance forces (trot_omni.yaml sets them; 0 here keeps the forward trot the shipped policy was
+# Stance forces (trot_omni.yaml sets them; 0 here keeps the forward trot the first shipped policy was
 # cloned from): the ground forces a lateral-velocity and a yaw-rate error call for, shared over
 # the stance feet and fed forward as -J^T F / k_p like the weight. Through PD drives at k_p 48
 # the stance legs are a lateral spring that, under the body's mass, resonates near 0.7 Hz: at a

@@ -5,8 +5,8 @@
 # (BENCHMARKS.md "Reference controller"): turns and walks sideways where trot.yaml barely moves,
 # trots at 0.8 m/s on two feet (99.2 % of steps), with 2-6x fewer kappa joint-acceleration
 # violations; but at forward speed its touchdowns pass the eta limit (5,000 rad/s^2), so with eta
-# on it terminates where trot.yaml does not. The learning benchmark's teacher (the shipped
-# policy's); not yet gen-reference's default (issue "The reference controller").
+# on it terminates where trot.yaml does not. The learning benchmark's default teacher (the
+# shipped policy's is trot_force_torque); not yet gen-reference's default (issue "The reference controller").
 defaults:
   - trot
   - _self_

@@ -28,7 +28,7 @@ reproduce:
     GCPO vs CPPO vs PPO on forward velocity tracking, 2 M environment steps each in all (gcpo's
     teacher included); environment steps until a deterministic evaluation tracks every command
     within the threshold without a fall (paper: 470 M vs 1.6 B samples).
-  minutes: 45                # an estimate, not timed end to end: fit 6, data 4.3, gcpo 12.3,
+  minutes: 45                # an estimate, not timed end to end: fit 6, data 4.3, gcpo 12.2,
                              # cppo 9.2, ppo 10.4 min alone (learning benchmark, 2026-12-24)
   threshold: 0.15            # worst settled forward RMS [m/s] over 0.25/0.5/0.8 m/s, no fall
   steps:
