@@ -192,11 +192,9 @@ def select(
         score["worst_settled_rms"] = float(forward["rms_forward_settled"].max())
         scores[checkpoint.name] = score
     best = min(scores, key=lambda name: rank(scores[name]))  # on the unrounded figures
-    for s in scores.values():
-        s["two_feet_pct"], s["worst_settled_rms"] = (
-            round(s["two_feet_pct"], 2),
-            round(s["worst_settled_rms"], 4),
-        )
+    for s in scores.values():  # rounded for the report
+        s["two_feet_pct"] = round(s["two_feet_pct"], 2)
+        s["worst_settled_rms"] = round(s["worst_settled_rms"], 4)
     return run / "checkpoints" / best, scores
 
 
