@@ -19,7 +19,7 @@ from __future__ import annotations
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import torch
@@ -344,10 +344,14 @@ class Trainer:
     def guided(self, it_max: int) -> dict[str, float]:
         if self.pool is None:
             raise RuntimeError("guided update without a reference dataset")
+        params = self.guided_params
+        if self.hard_std_set:
+            # hCPPO's guided updates (hard_alpha) must not lift exploration.hard_std back to the
+            # aCPPO floor: the phase's sigma is its floor from here on
+            floor = min(params.min_log_std, float(np.log(self.exploration.hard_std)))
+            params = replace(params, min_log_std=floor)
         with torch_threads(self.update_threads):
-            return guided_update(
-                self.policy, self.guided_optimizer, self.pool, it_max, self.guided_params
-            )
+            return guided_update(self.policy, self.guided_optimizer, self.pool, it_max, params)
 
     # -- checkpoints --------------------------------------------------------------------------
     def state_dict(self) -> dict:
