@@ -1,0 +1,155 @@
+"""Where the reference controller breaks the κ joint-acceleration limit: by gait event.
+
+Issue "The reference controller" asks for κ q̈ ≤ 5 % of steps on every command and at most one η
+termination per environment-minute under DART noise; a clone inherits its teacher's violations
+and adds to them (issue "A policy that walks"). This steps a controller option (randomisation and
+η off, the drives the policy trains on) at each ``--commands`` twist for ``--seconds``, optionally
+through DART's noise on the executed targets (``--noise``, rad), and sorts every joint-step over
+the κ limit (300 rad/s²) by what the simulator's foot contacts say of that joint's leg: the
+touchdown step, a stance step within ``WINDOW`` steps of being in the air, a lift-off step, a
+swing step within ``WINDOW`` steps of a contact, or mid-swing/mid-stance. It also counts the
+touchdowns whose foot leaves the ground again within ``BOUNCE`` steps (bounces) and the
+joint-steps over the η limit (5,000 rad/s²: what ends a training episode) with their events.
+Prints one JSON line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+from pathlib import Path
+
+import numpy as np
+from omegaconf import OmegaConf
+
+from gcpo_cli.control.trot import TrotController
+from gcpo_cli.control.trot_params import TrotParams
+from gcpo_cli.env.factory import env_config, make_vector_env
+from gcpo_cli.hydra_configs import group_option
+from gcpo_cli.reference.perturbations import ActionNoise, NoiseInjector
+
+WINDOW = 12  # control steps (30 ms) that count as "just after" a touchdown or a lift-off
+BOUNCE = 20  # a touchdown whose foot lifts within this many steps (50 ms) bounced
+EVENTS = ("touchdown", "stance_after_air", "stance", "liftoff", "swing_after_contact", "swing")
+
+
+def rollout(
+    overrides: list[str],
+    params: TrotParams,
+    twist: list[float],
+    envs: int,
+    seconds: float,
+    noise: float,
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """Joint accelerations (T, N, 12) and foot contacts (T, N, 4) of every step after the first
+    second, and the κ limit."""
+    cfg = env_config(overrides=overrides)
+    env = make_vector_env(envs, cfg)
+    trot = TrotController.for_env(cfg, envs, params)
+    perturb = NoiseInjector(ActionNoise(noise, "constant", 1), envs, 0)
+    commands = np.tile(twist, (envs, 1))
+    obs, _ = env.reset(seed=0, options={"command": commands})
+    qdd, contacts = [], []
+    for t in range(int(round(seconds / cfg.control_dt))):
+        obs, _, term, trunc, info = env.step(perturb(trot.act(obs)))
+        if t * cfg.control_dt >= 1.0:
+            qdd.append(info["joint_acceleration"])
+            contacts.append(info["contacts"])
+        if (term | trunc).any():
+            trot.reset(np.flatnonzero(term | trunc))
+            env.set_command(commands)
+    env.close()
+    return np.array(qdd), np.array(contacts), cfg.constraints.kappa.joint_acceleration
+
+
+def events(contacts: np.ndarray) -> np.ndarray:
+    """(T, N, 4) index into EVENTS for every step of every foot, from its contact history."""
+    c = contacts.astype(bool)
+    prev = np.concatenate([c[:1], c[:-1]])
+    since_air = np.zeros(c.shape, int)  # steps since the foot was last in the air / on the ground
+    since_ground = np.zeros(c.shape, int)
+    for t in range(1, len(c)):
+        since_air[t] = np.where(c[t - 1], since_air[t - 1] + 1, 0)
+        since_ground[t] = np.where(c[t - 1], 0, since_ground[t - 1] + 1)
+    out = np.where(
+        c,
+        np.where(~prev, 0, np.where(since_air <= WINDOW, 1, 2)),
+        np.where(prev, 3, np.where(since_ground <= WINDOW, 4, 5)),
+    )
+    return out
+
+
+def bounces(contacts: np.ndarray) -> tuple[int, int]:
+    """Touchdowns, and those whose foot leaves the ground again within BOUNCE steps."""
+    c = contacts.astype(int)
+    d = np.diff(c, axis=0)
+    touchdowns = bounced = 0
+    for e in range(c.shape[1]):
+        for leg in range(c.shape[2]):
+            ups, downs = np.flatnonzero(d[:, e, leg] == 1), np.flatnonzero(d[:, e, leg] == -1)
+            touchdowns += len(ups)
+            for u in ups:
+                later = downs[downs > u]
+                bounced += bool(len(later) and later[0] - u < BOUNCE)
+    return touchdowns, bounced
+
+
+def split(qdd: np.ndarray, contacts: np.ndarray, limit: float, eta_limit: float) -> dict:
+    """Steps over the κ limit, and the joint-steps over the κ and η limits by gait event."""
+    event = np.repeat(events(contacts), 3, axis=2)  # each leg's event for its three joints
+    kappa, eta = np.abs(qdd) > limit, np.abs(qdd) > eta_limit
+    touchdowns, bounced = bounces(contacts)
+    return {
+        "kappa_qdd_pct": round(100 * float(kappa.any(axis=2).mean()), 2),
+        "kappa_joint_steps": {name: int(kappa[event == k].sum()) for k, name in enumerate(EVENTS)},
+        "eta_joint_steps": {name: int(eta[event == k].sum()) for k, name in enumerate(EVENTS)},
+        "touchdowns": touchdowns,
+        "bounced_pct": round(100 * bounced / max(touchdowns, 1), 1),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    default_net = "pretrained/anydrive.pt" if Path("pretrained/anydrive.pt").exists() else None
+    parser.add_argument("--net", default=default_net, help="actuator network (.pt)")
+    parser.add_argument(
+        "--controller", default="trot_force_torque", help="a conf/controller option"
+    )
+    parser.add_argument(
+        "--commands", default="0.5,0,0;0,0.5,0;1,0,0", help="';'-separated twists vx,vy,yaw"
+    )
+    parser.add_argument("--noise", type=float, default=0.0, help="DART noise std (rad)")
+    parser.add_argument("--envs", type=int, default=4)
+    parser.add_argument("--seconds", type=float, default=10.0)
+    parser.add_argument(
+        "--set", action="append", default=[], help="a controller key=value (repeatable)"
+    )
+    args = parser.parse_args()
+    option = group_option("controller", args.controller, stage="gen_reference")
+    params = TrotParams.from_config(OmegaConf.merge(option, OmegaConf.from_dotlist(args.set)))
+    drives = ["actuator=net", f"actuator.path={args.net}"] if args.net else ["actuator=sea"]
+    overrides = [*drives, "constraints.eta.enabled=false", "task.max_episode_steps=100000"]
+    eta_limit = env_config(overrides=overrides).constraints.eta.joint_acceleration
+    rows = {}
+    for text in args.commands.split(";"):
+        twist = [float(v) for v in text.split(",")]
+        qdd, contacts, limit = rollout(
+            overrides, params, twist, args.envs, args.seconds, args.noise
+        )
+        rows[text] = split(qdd, contacts, limit, eta_limit)
+    line = {
+        "benchmark": "trot_touchdowns",
+        "controller": args.controller,
+        "set": args.set,
+        "actuator": drives[0].split("=")[1],
+        "noise_rad": args.noise,
+        "commands": rows,
+        "machine": f"{platform.machine()} {os.cpu_count()} cores, {platform.python_version()}",
+    }
+    print(json.dumps(line))
+
+
+if __name__ == "__main__":
+    main()
