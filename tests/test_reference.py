@@ -10,6 +10,7 @@ import pytest
 
 from gcpo_cli.env.factory import env_config
 from gcpo_cli.env.layout import obs_names
+from gcpo_cli.env.settings import ETA_NAMES
 from gcpo_cli.errors import GcpoError
 from gcpo_cli.hydra_app import resolved
 from gcpo_cli.hydra_configs import compose
@@ -72,7 +73,21 @@ def test_gen_reference_writes_a_dataset_that_reloads(smoke_dataset, default_cfg)
     summary = json.loads((run / "summary.json").read_text())
     segment = summary["segments"][0]
     assert segment["falls"] == 0 and segment["min_contacts"] >= 1
+    assert segment["falls_by_cause"] == dict.fromkeys(ETA_NAMES, 0)
     assert 0.0 < segment["rms_forward_settled"] < 0.2
+
+
+def test_gen_reference_counts_each_fall_by_the_eta_terms_that_ended_it(tmp_path):
+    """Under noise far past DART's (0.3 rad on every target) with eta on, the teacher's legs
+    break the eta joint-acceleration limit: every termination has a cause, that one among them."""
+    noisy = ("gen_reference.action_noise.std=0.3", "constraints.eta.enabled=true")
+    res = gcpo("gen-reference", "debug=smoke", "actuator=sea", *noisy, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    (run,) = run_dirs(tmp_path, "gen-reference")
+    (segment,) = json.loads((run / "summary.json").read_text())["segments"]
+    causes = segment["falls_by_cause"]
+    assert list(causes) == list(ETA_NAMES) and segment["falls"] > 0
+    assert segment["falls"] <= sum(causes.values()) and causes["joint_acceleration"] > 0
 
 
 def test_an_unchanged_dataset_is_read_once(smoke_dataset, default_cfg, tmp_path, monkeypatch):

@@ -14,7 +14,9 @@ clone of nominal data fell under delays its teacher rode out); with
 them, as in the paper's weak-actuator test (``gcpo_cli/reference/perturbations.py``). The
 executed targets are recorded too (``executed_<joint>``).
 Falls (eta terminations) are cut from the dataset with the ``fall_cut_s`` before them and
-counted; the statistics per segment go to ``summary.json``, the sidecar and a printed table.
+counted, with the eta terms that raised them (``falls_by_cause``: under DART noise, which of the
+no-go limits the teacher breaks); the statistics per segment go to ``summary.json``, the sidecar
+and a printed table.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ from gcpo_cli.env.delay import DelayLine
 from gcpo_cli.env.factory import env_config, make_vector_env
 from gcpo_cli.env.layout import obs_names, obs_slices
 from gcpo_cli.env.randomize import draw_command
-from gcpo_cli.env.settings import EnvConfig
+from gcpo_cli.env.settings import ETA_NAMES, EnvConfig
 from gcpo_cli.env.violations import kappa_rates
 from gcpo_cli.errors import require
 from gcpo_cli.hydra_app import require_batch, resolved
@@ -242,6 +244,7 @@ class _Log:
                 "contacts": info["contacts"].sum(axis=1),
                 "costs": info["costs"].copy(),
                 "fell": terminated.copy(),
+                "causes": info["eta"] & terminated[:, None],  # the eta terms that ended it
                 "since_spawn": self.since_spawn.copy(),
             }
         )
@@ -298,6 +301,7 @@ def _segment_stats(
     t_of = np.array([r["t"] for r in log.rows])
     torque, contacts = log.stacked("torque"), log.stacked("contacts")
     costs = log.stacked("costs")
+    causes = log.stacked("causes")
     since_spawn = log.stacked("since_spawn")
     out = []
     for k, seg in enumerate(segments):
@@ -322,6 +326,10 @@ def _segment_stats(
                 "rms_yaw_rate_settled": float(rms_settled[2]),
                 "mean_measured": measured.reshape(-1, 3).mean(axis=0).tolist(),
                 "falls": int(fell[rows].sum()),
+                # per eta term (ETA_NAMES), the terminations it took part in (one can raise several)
+                "falls_by_cause": dict(
+                    zip(ETA_NAMES, causes[rows].sum(axis=(0, 1)).tolist(), strict=True)
+                ),
                 "min_contacts": int(walking.min()) if walking.size else None,
                 "steps_below_two_contacts": float((walking < 2).mean()) if walking.size else None,
                 "summed_abs_torque_mean_nm": float(torque[rows].mean()),
