@@ -10,7 +10,8 @@ touchdown step, a stance step within ``WINDOW`` steps of being in the air, a lif
 swing step within ``WINDOW`` steps of a contact, or mid-swing/mid-stance. It also counts the
 touchdowns whose foot leaves the ground again within ``BOUNCE`` steps (bounces) and the
 joint-steps over the η limit (5,000 rad/s²: what ends a training episode) with their events.
-Prints one JSON line.
+``--checkpoint`` steps a trained policy instead (its mean action): where a clone breaks the
+limit more often than its teacher. Prints one JSON line.
 """
 
 from __future__ import annotations
@@ -24,20 +25,32 @@ from pathlib import Path
 import numpy as np
 from omegaconf import OmegaConf
 
-from gcpo_cli.control.trot import TrotController
 from gcpo_cli.control.trot_params import TrotParams
 from gcpo_cli.env.factory import env_config, make_vector_env
+from gcpo_cli.env.settings import EnvConfig
+from gcpo_cli.evaluate.agents import PolicyAgent, TrotAgent
 from gcpo_cli.hydra_configs import group_option
 from gcpo_cli.reference.perturbations import ActionNoise, NoiseInjector
+from gcpo_cli.rl.checkpoint import check_checkpoint, load_checkpoint
 
 WINDOW = 12  # control steps (30 ms) that count as "just after" a touchdown or a lift-off
 BOUNCE = 20  # a touchdown whose foot lifts within this many steps (50 ms) bounced
 EVENTS = ("touchdown", "stance_after_air", "stance", "liftoff", "swing_after_contact", "swing")
 
 
+def agent(cfg: EnvConfig, envs: int, params: TrotParams, checkpoint: Path | None):
+    """The trot controller, or the policy of ``checkpoint`` (evaluate's agents)."""
+    if checkpoint is None:
+        return TrotAgent(cfg, envs, cfg.control_dt, params)
+    payload = load_checkpoint(checkpoint)
+    check_checkpoint(payload, checkpoint, cfg)
+    return PolicyAgent(payload)
+
+
 def rollout(
     overrides: list[str],
     params: TrotParams,
+    checkpoint: Path | None,
     twist: list[float],
     envs: int,
     seconds: float,
@@ -47,18 +60,18 @@ def rollout(
     second, and the κ limit."""
     cfg = env_config(overrides=overrides)
     env = make_vector_env(envs, cfg)
-    trot = TrotController.for_env(cfg, envs, params)
+    actor = agent(cfg, envs, params, checkpoint)
     perturb = NoiseInjector(ActionNoise(noise, "constant", 1), envs, 0)
     commands = np.tile(twist, (envs, 1))
     obs, _ = env.reset(seed=0, options={"command": commands})
     qdd, contacts = [], []
     for t in range(int(round(seconds / cfg.control_dt))):
-        obs, _, term, trunc, info = env.step(perturb(trot.act(obs)))
+        obs, _, term, trunc, info = env.step(perturb(actor.act(obs)))
         if t * cfg.control_dt >= 1.0:
             qdd.append(info["joint_acceleration"])
             contacts.append(info["contacts"])
         if (term | trunc).any():
-            trot.reset(np.flatnonzero(term | trunc))
+            actor.reset(np.flatnonzero(term | trunc))
             env.set_command(commands)
     env.close()
     return np.array(qdd), np.array(contacts), cfg.constraints.kappa.joint_acceleration
@@ -126,6 +139,7 @@ def main() -> None:
     parser.add_argument(
         "--set", action="append", default=[], help="a controller key=value (repeatable)"
     )
+    parser.add_argument("--checkpoint", type=Path, default=None, help="a policy instead (.pt)")
     args = parser.parse_args()
     option = group_option("controller", args.controller, stage="gen_reference")
     params = TrotParams.from_config(OmegaConf.merge(option, OmegaConf.from_dotlist(args.set)))
@@ -136,12 +150,13 @@ def main() -> None:
     for text in args.commands.split(";"):
         twist = [float(v) for v in text.split(",")]
         qdd, contacts, limit = rollout(
-            overrides, params, twist, args.envs, args.seconds, args.noise
+            overrides, params, args.checkpoint, twist, args.envs, args.seconds, args.noise
         )
         rows[text] = split(qdd, contacts, limit, eta_limit)
     line = {
         "benchmark": "trot_touchdowns",
-        "controller": args.controller,
+        "controller": args.controller if args.checkpoint is None else None,
+        "checkpoint": None if args.checkpoint is None else str(args.checkpoint),
         "set": args.set,
         "actuator": drives[0].split("=")[1],
         "noise_rad": args.noise,
