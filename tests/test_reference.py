@@ -14,7 +14,13 @@ from gcpo_cli.env.settings import ETA_NAMES
 from gcpo_cli.errors import GcpoError
 from gcpo_cli.hydra_app import resolved
 from gcpo_cli.hydra_configs import compose
-from gcpo_cli.reference.dataset import ACTION_COLUMNS, EXECUTED_COLUMNS, columns, load_dataset
+from gcpo_cli.reference.dataset import (
+    ACTION_COLUMNS,
+    CONTACT_COLUMNS,
+    EXECUTED_COLUMNS,
+    columns,
+    load_dataset,
+)
 from gcpo_cli.reference.perturbations import ActionNoise, NoiseInjector, WeakDrives
 from gcpo_cli.robot import JOINT_NAMES
 from gcpo_cli.stages.gen_reference import schedule
@@ -74,6 +80,12 @@ def test_gen_reference_writes_a_dataset_that_reloads(smoke_dataset, default_cfg)
     segment = summary["segments"][0]
     assert segment["falls"] == 0 and segment["min_contacts"] >= 1
     assert segment["falls_by_cause"] == dict.fromkeys(ETA_NAMES, 0)
+    # the feet's contacts after each step: a trot at 0.5 m/s lands a foot every few steps, and
+    # its first 30 ms of stance are a real share of the pairs
+    feet = table[CONTACT_COLUMNS].to_numpy()
+    assert feet.dtype == bool and 2 <= feet.sum(axis=1).mean() <= 4
+    landing = sidecar["since_touchdown"] < 12
+    assert 0.05 < landing.mean() < 0.6
     assert 0.0 < segment["rms_forward_settled"] < 0.2
 
 
@@ -204,6 +216,23 @@ def test_steps_since_start_counts_from_each_move_after_standing():
     # moving from standing at 2 and at 6 (0.5 -> 0.4 is a change of speed, not a start); the
     # second episode starts moving at its first step
     assert got == [far, far, 0, 1, 2, far, 0, 1, 2, 3, 4, 0, 1]
+
+
+def test_steps_since_touchdown_counts_from_each_step_that_lands_a_foot():
+    from gcpo_cli.reference.dataset import CONTACT_COLUMNS, steps_since_touchdown
+
+    lf = [1, 1, 0, 0, 1, 1, 1, 1, 1]  # LF lifts after step 1 and lands at step 4
+    rh = [1, 0, 0, 1, 1, 1, 0, 0, 1]  # RH lands at steps 3 and 8
+    feet = np.zeros((len(lf) + 3, 4), dtype=bool)
+    feet[: len(lf), 0], feet[: len(lf), 3] = lf, rh
+    feet[len(lf) :] = [[0, 0, 0, 0], [1, 0, 0, 0], [1, 0, 0, 0]]  # episode 1 lands at its step 1
+    table = pd.DataFrame(feet, columns=CONTACT_COLUMNS)
+    keys = np.array([0] * len(lf) + [1] * 3)
+    far = 10**9
+    # nothing has landed in episode 0 before step 3 (its first row has no step before it), and
+    # episode 1 does not count episode 0's touchdowns
+    got = steps_since_touchdown(table, keys).tolist()
+    assert got == [far, far, far, 0, 0, 1, 2, 3, 0, far, 0, 1]
 
 
 def test_delayed_recording_applies_an_earlier_label_and_keeps_the_prompt_one(tmp_path):

@@ -680,6 +680,22 @@ def test_hcppo_exploration_std_is_set_once_at_the_phases_start_and_survives_a_re
     assert later["log_std_mean"] == pytest.approx(np.log(0.02) + 0.3, abs=0.05)
 
 
+def test_pair_weights_by_hand():
+    """Starts at start_weight, the first touchdown_window_s after a landing at touchdown_weight,
+    the larger where both hold; touchdown_weight 1 leaves the start weights as they were."""
+    from gcpo_cli.rl.guided import pair_weights
+
+    p = algo(GuidedParams, "guided", start_weight=20.0, start_window_s=0.01)
+    far = 10**9
+    since_start = np.array([0, 3, 4, far, far, far])  # 0.01 s = 4 steps of 2.5 ms
+    since_touchdown = np.array([far, 0, far, 11, 12, far])  # 0.03 s = 12 steps
+    assert pair_weights(since_start, since_touchdown, p, 0.0025).tolist() == [20, 20, 1, 1, 1, 1]
+    p = dataclasses.replace(p, touchdown_weight=5.0)
+    assert pair_weights(since_start, since_touchdown, p, 0.0025).tolist() == [20, 20, 1, 5, 1, 1]
+    p = dataclasses.replace(p, touchdown_weight=50.0)
+    assert pair_weights(since_start, since_touchdown, p, 0.0025).tolist() == [20, 50, 1, 50, 1, 1]
+
+
 def test_start_pairs_are_drawn_in_proportion_to_their_weight(rng):
     obs = rng.normal(0, 1, (1000, OBS_DIM)).astype(np.float32)
     obs[:, 0] = np.arange(1000)

@@ -29,6 +29,8 @@ guided:                             # gcpo_cli/rl/guided.py, fields of GuidedPar
   val_fraction: 0.05                # fit: episodes of D held out for guided_mse_val
   start_weight: 20.0                # fit: pairs just after a standing robot is told to move,
   start_window_s: 0.1               # drawn this many times as often (rl/guided.py); 1: uniform
+  touchdown_weight: 1.0             # fit: pairs of the first touchdown_window_s after a foot
+  touchdown_window_s: 0.03          # lands, drawn this many times as often (1: off)
   obs_noise: 0.0                    # the randomisation's observation-noise std times this, added
                                     # to D's states in every guided and imitation minibatch (the
                                     # labels stay clean; 0: off)

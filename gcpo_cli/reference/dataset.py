@@ -2,9 +2,9 @@
 
 A dataset is ``<name>.parquet`` (one row per control step and environment: bookkeeping columns,
 the 109 observation columns named by ``env.layout.obs_names``, the 12 action columns a* — the
-label, the controller's clean joint targets — and the 12 ``executed_`` columns, the targets the
+label, the controller's clean joint targets — the 12 ``executed_`` columns, the targets the
 drives actually got, a* plus the injected noise of DART when ``gen_reference.action_noise`` is
-on) plus
+on, and the 4 ``contact_after_`` columns, each foot on the ground after the step) plus
 ``<name>.json`` beside it (resolved config, robot digest, seed, schedule, statistics). Loading
 checks the columns and the robot digest against the environment, so a change of layout or robot
 fails with a message instead of silently training on the wrong numbers.
@@ -22,16 +22,18 @@ import pandas as pd
 from gcpo_cli.env.layout import obs_names
 from gcpo_cli.errors import GcpoError, first_line
 from gcpo_cli.robot import JOINT_NAMES
+from gcpo_cli.robot.names import LEG_NAMES
 from gcpo_cli.runs import atomic_write, write_json
 
 META_COLUMNS = ["env", "episode", "step", "time_s", "segment"]
 ACTION_COLUMNS = [f"target_{j}" for j in JOINT_NAMES]
 EXECUTED_COLUMNS = [f"executed_{j}" for j in JOINT_NAMES]
-LAYOUT_VERSION = 2  # 2: the executed targets beside the labels
+CONTACT_COLUMNS = [f"contact_after_{leg}" for leg in LEG_NAMES]  # the simulator's, after the step
+LAYOUT_VERSION = 3  # 2: the executed targets beside the labels; 3: the feet's contacts
 
 
 def columns() -> list[str]:
-    return META_COLUMNS + obs_names() + ACTION_COLUMNS + EXECUTED_COLUMNS
+    return META_COLUMNS + obs_names() + ACTION_COLUMNS + EXECUTED_COLUMNS + CONTACT_COLUMNS
 
 
 def write_dataset(path: Path, table: pd.DataFrame, sidecar: dict) -> None:
@@ -46,7 +48,8 @@ def write_dataset(path: Path, table: pd.DataFrame, sidecar: dict) -> None:
 def load_dataset(path: str | Path, robot_digest: str) -> tuple[np.ndarray, np.ndarray, dict]:
     """(observations (T, 109), labels a* (T, 12), sidecar), checked against the environment.
     The sidecar gets ``episode_keys`` (T,): one integer per (env, episode), so that a held-out
-    split can keep whole episodes apart, and ``since_start`` (T,) (:func:`steps_since_start`).
+    split can keep whole episodes apart, ``since_start`` (T,) (:func:`steps_since_start`) and
+    ``since_touchdown`` (T,) (:func:`steps_since_touchdown`).
 
     The arrays are read-only: ``gcpo train`` checks its dataset before Hydra starts the job and
     then trains on it, and that second load of unchanged files (same size and modification time)
@@ -101,7 +104,8 @@ def _read(
     keys = table["env"].to_numpy(np.int64) * 1_000_000 + table["episode"].to_numpy(np.int64)
     meta["episode_keys"] = keys
     meta["since_start"] = steps_since_start(table, keys)
-    for array in (obs, actions, meta["episode_keys"], meta["since_start"]):
+    meta["since_touchdown"] = steps_since_touchdown(table, keys)
+    for array in (obs, actions, meta["episode_keys"], meta["since_start"], meta["since_touchdown"]):
         array.setflags(write=False)  # shared by every caller of the cached load
     return obs, actions, meta
 
@@ -121,6 +125,23 @@ def steps_since_start(table: pd.DataFrame, keys: np.ndarray) -> np.ndarray:
                 last = i
             if moving[r]:
                 out[r] = i - last
+    return out
+
+
+def steps_since_touchdown(table: pd.DataFrame, keys: np.ndarray) -> np.ndarray:
+    """(T,) control steps since a foot last touched down (0: this pair's step landed one, a
+    foot in the air before it on the ground after it); a large number before any in its
+    episode. A clone breaks κ q̈ most in the first 30 ms of stance (BENCHMARKS.md "Learning",
+    third session of 2026-12-24); ``algo.guided.touchdown_weight`` draws these pairs more."""
+    down = table[CONTACT_COLUMNS].to_numpy(dtype=bool)
+    out = np.full(len(table), 10**9, dtype=np.int64)
+    for key in np.unique(keys):  # rows of one episode are consecutive steps, in order
+        rows = np.flatnonzero(keys == key)
+        landed = np.concatenate([[False], (down[rows][1:] & ~down[rows][:-1]).any(axis=1)])
+        hits = np.flatnonzero(landed)
+        last = np.searchsorted(hits, np.arange(len(rows)), side="right") - 1  # latest hit <= i
+        seen = last >= 0
+        out[rows[seen]] = np.arange(len(rows))[seen] - hits[last[seen]]
     return out
 
 

@@ -14,7 +14,7 @@ from gcpo_cli.hydra_configs import from_group
 from gcpo_cli.reference.dataset import load_dataset
 from gcpo_cli.rl.algorithm import AlgParams
 from gcpo_cli.rl.checkpoint import build_policy, check_checkpoint, load_checkpoint
-from gcpo_cli.rl.guided import GuidedParams, ImitationParams, ReferencePool
+from gcpo_cli.rl.guided import GuidedParams, ImitationParams, ReferencePool, pair_weights
 from gcpo_cli.rl.ppo import PPOParams
 from gcpo_cli.rl.trainer import ConstraintParams, Curriculum, Exploration, Trainer
 
@@ -105,8 +105,8 @@ def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int, update_threads: in
     pool = None
     if a.name == "gcpo":
         obs, actions, meta = load_dataset(cfg.train.reference, env_cfg.robot.digest())
-        window = guided.start_window_s / env_cfg.control_dt
-        start = meta["since_start"] < window
+        since = meta["since_start"], meta["since_touchdown"]
+        weights = pair_weights(*since, guided, env_cfg.control_dt)
         noise = None  # the training's observation noise, scaled, on D's states
         if guided.obs_noise > 0:
             noise = guided.obs_noise * env_cfg.randomization.obs_std
@@ -116,7 +116,7 @@ def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int, update_threads: in
             np.random.default_rng(cfg.seed),
             meta["episode_keys"],
             guided.val_fraction if guided.mode == "fit" else 0.0,
-            np.where(start, guided.start_weight, 1.0) if guided.mode == "fit" else None,
+            weights if guided.mode == "fit" else None,
             noise,
         )
     k = a.curriculum

@@ -19,7 +19,10 @@ Starts are weighted (``start_weight``): when a standing robot is told to move, t
 first few actions decide whether it walks off, and they are a fraction of a percent of D. Fitted
 uniformly, a clone's error on them was 4.5 times its average and it stood on under a 0.25 m/s
 command; with those pairs (the first ``start_window_s``) drawn 20 times as often it walked off
-(measured on one fit). With weights, minibatches are drawn with replacement in proportion.
+(measured on one fit). Touchdowns can be weighted the same way (``touchdown_weight``: the pairs
+of the first ``touchdown_window_s`` after a foot lands, where the shipped clone broke the κ
+joint-acceleration limit 4-5 times as often as its teacher; 1: off); a pair in both windows
+gets the larger weight. With weights, minibatches are drawn with replacement in proportion.
 
 Either way the policy's log-std is lowered by ``entropy_decrease`` afterwards (not below
 ``min_log_std``): the paper found that without it "the policy search still preferred
@@ -54,6 +57,8 @@ class GuidedParams:
     val_fraction: float
     start_weight: float
     start_window_s: float
+    touchdown_weight: float
+    touchdown_window_s: float
     obs_noise: float
 
     def __post_init__(self) -> None:
@@ -68,6 +73,29 @@ class GuidedParams:
         )
         require(self.start_weight >= 1, "algo.guided.start_weight", self.start_weight, ">= 1")
         require(self.start_window_s >= 0, "algo.guided.start_window_s", self.start_window_s, ">= 0")
+        require(
+            self.touchdown_weight >= 1,
+            "algo.guided.touchdown_weight",
+            self.touchdown_weight,
+            ">= 1 (1: off)",
+        )
+        require(
+            self.touchdown_window_s >= 0,
+            "algo.guided.touchdown_window_s",
+            self.touchdown_window_s,
+            ">= 0",
+        )
+
+
+def pair_weights(
+    since_start: np.ndarray, since_touchdown: np.ndarray, p: GuidedParams, dt: float
+) -> np.ndarray:
+    """(T,) how often each pair of D is drawn, relative to the rest: ``start_weight`` in the
+    first ``start_window_s`` after a move from standing, ``touchdown_weight`` in the first
+    ``touchdown_window_s`` after a foot lands, the larger of the two where both hold, else 1."""
+    weights = np.where(since_start < p.start_window_s / dt, p.start_weight, 1.0)
+    landing = since_touchdown < p.touchdown_window_s / dt
+    return np.where(landing, np.maximum(weights, p.touchdown_weight), weights)
 
 
 class ReferencePool:

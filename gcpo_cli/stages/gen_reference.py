@@ -46,6 +46,7 @@ from gcpo_cli.hydra_app import require_batch, resolved
 from gcpo_cli.hydra_configs import from_group
 from gcpo_cli.reference.dataset import (
     ACTION_COLUMNS,
+    CONTACT_COLUMNS,
     EXECUTED_COLUMNS,
     columns,
     write_dataset,
@@ -242,6 +243,7 @@ class _Log:
                 "measured": after[:, [4, 5, 9]],  # forward, lateral velocity, yaw rate
                 "torque": np.abs(info["torque"]).sum(axis=1),
                 "contacts": info["contacts"].sum(axis=1),
+                "feet": info["contacts"].astype(bool),  # each foot down after the step
                 "costs": info["costs"].copy(),
                 "fell": terminated.copy(),
                 "causes": info["eta"] & terminated[:, None],  # the eta terms that ended it
@@ -265,6 +267,7 @@ class _Log:
         t_idx, env_idx = np.nonzero(keep)
         obs, action = self.stacked("obs")[t_idx, env_idx], self.stacked("action")[t_idx, env_idx]
         executed = self.stacked("executed")[t_idx, env_idx]
+        feet = self.stacked("feet")[t_idx, env_idx]
         segment = np.array([r["segment"] for r in self.rows])[t_idx]
         step = np.array([r["t"] for r in self.rows])[t_idx]
         meta = pd.DataFrame(
@@ -282,6 +285,7 @@ class _Log:
                 pd.DataFrame(obs, columns=obs_names()),
                 pd.DataFrame(action, columns=ACTION_COLUMNS),
                 pd.DataFrame(executed, columns=EXECUTED_COLUMNS),
+                pd.DataFrame(feet, columns=CONTACT_COLUMNS),
             ],
             axis=1,
         )
