@@ -6,8 +6,9 @@ and adds to them (issue "A policy that walks"). This steps a controller option (
 η off, the drives the policy trains on) at each ``--commands`` twist for ``--seconds``, optionally
 through DART's noise on the executed targets (``--noise``, rad), and sorts every joint-step over
 the κ limit (300 rad/s²) by what the simulator's foot contacts say of that joint's leg: the
-touchdown step, a stance step within ``WINDOW`` steps of being in the air, a lift-off step, a
-swing step within ``WINDOW`` steps of a contact, or mid-swing/mid-stance. It also counts the
+touchdown step, one of the ``WINDOW`` stance steps after it, a lift-off step, one of the
+``WINDOW`` swing steps after it, or later stance / swing (a foot's first steps in the recording,
+whose last change it did not see, count as later). It also counts the
 touchdowns whose foot leaves the ground again within ``BOUNCE`` steps (bounces) and the
 joint-steps over the η limit (5,000 rad/s²: what ends a training episode) with their events.
 ``--checkpoint`` steps a trained policy instead (its mean action): where a clone breaks the
@@ -81,8 +82,9 @@ def events(contacts: np.ndarray) -> np.ndarray:
     """(T, N, 4) index into EVENTS for every step of every foot, from its contact history."""
     c = contacts.astype(bool)
     prev = np.concatenate([c[:1], c[:-1]])
-    since_air = np.zeros(c.shape, int)  # steps since the foot was last in the air / on the ground
-    since_ground = np.zeros(c.shape, int)
+    # steps since the foot was last in the air / on the ground; unseen before the recording
+    since_air = np.full(c.shape, WINDOW + 1)
+    since_ground = np.full(c.shape, WINDOW + 1)
     for t in range(1, len(c)):
         since_air[t] = np.where(c[t - 1], since_air[t - 1] + 1, 0)
         since_ground[t] = np.where(c[t - 1], 0, since_ground[t - 1] + 1)

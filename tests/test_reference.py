@@ -80,8 +80,8 @@ def test_gen_reference_writes_a_dataset_that_reloads(smoke_dataset, default_cfg)
     segment = summary["segments"][0]
     assert segment["falls"] == 0 and segment["min_contacts"] >= 1
     assert segment["falls_by_cause"] == dict.fromkeys(ETA_NAMES, 0)
-    # the feet's contacts after each step: a trot at 0.5 m/s lands a foot every few steps, and
-    # its first 30 ms of stance are a real share of the pairs
+    # the feet's contacts after each step: a trot at 0.5 m/s lands a diagonal pair every half
+    # period, and the 30 ms after each landing are a real share of the pairs (but not all)
     feet = table[CONTACT_COLUMNS].to_numpy()
     assert feet.dtype == bool and 2 <= feet.sum(axis=1).mean() <= 4
     landing = sidecar["since_touchdown"] < 12
@@ -91,7 +91,8 @@ def test_gen_reference_writes_a_dataset_that_reloads(smoke_dataset, default_cfg)
 
 def test_gen_reference_counts_each_fall_by_the_eta_terms_that_ended_it(tmp_path):
     """Under noise far past DART's (0.3 rad on every target) with eta on, the teacher's legs
-    break the eta joint-acceleration limit: every termination has a cause, that one among them."""
+    break the eta joint-acceleration limit: the terminations are counted by cause (at least one
+    cause per termination in all), that limit among them."""
     noisy = ("gen_reference.action_noise.std=0.3", "constraints.eta.enabled=true")
     res = gcpo("gen-reference", "debug=smoke", "actuator=sea", *noisy, cwd=tmp_path)
     assert res.returncode == 0, res.stderr

@@ -666,9 +666,12 @@ def test_hcppo_exploration_std_is_set_once_at_the_phases_start_and_survives_a_re
     assert first["log_std_mean"] == pytest.approx(np.log(0.02), abs=0.05)
     # a guided update of the hard loop (hard_alpha) lowers it by entropy_decrease as usual but
     # does not lift it back to min_log_std (-2.5: sigma 0.082), and stops at log(hard_std)
+    with torch.no_grad():
+        t.policy.log_std.add_(0.03)  # a little above the floor: the decrease shows, then stops
     before = t.policy.log_std.detach().clone()
-    t.guided(64)
+    assert t.guided(64)["guided_pairs"] > 0
     assert torch.equal(t.policy.log_std.detach(), before.sub(0.05).clamp(min=np.log(0.02)))
+    assert float(t.policy.log_std.min()) > float(before.min()) - 0.05  # the clamp acted
     assert float(t.policy.log_std.max()) < t.guided_params.min_log_std
     with torch.no_grad():
         t.policy.log_std += 0.3

@@ -105,8 +105,6 @@ def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int, update_threads: in
     pool = None
     if a.name == "gcpo":
         obs, actions, meta = load_dataset(cfg.train.reference, env_cfg.robot.digest())
-        since = meta["since_start"], meta["since_touchdown"]
-        weights = pair_weights(*since, guided, env_cfg.control_dt)
         noise = None  # the training's observation noise, scaled, on D's states
         if guided.obs_noise > 0:
             noise = guided.obs_noise * env_cfg.randomization.obs_std
@@ -116,7 +114,9 @@ def make_trainer(cfg: DictConfig, env, env_cfg, n_steps: int, update_threads: in
             np.random.default_rng(cfg.seed),
             meta["episode_keys"],
             guided.val_fraction if guided.mode == "fit" else 0.0,
-            weights if guided.mode == "fit" else None,
+            pair_weights(meta["since_start"], meta["since_touchdown"], guided, env_cfg.control_dt)
+            if guided.mode == "fit"
+            else None,
             noise,
         )
     k = a.curriculum

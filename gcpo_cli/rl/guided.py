@@ -21,8 +21,9 @@ uniformly, a clone's error on them was 4.5 times its average and it stood on und
 command; with those pairs (the first ``start_window_s``) drawn 20 times as often it walked off
 (measured on one fit). Touchdowns can be weighted the same way (``touchdown_weight``: the pairs
 of the first ``touchdown_window_s`` after a foot lands, where the shipped clone broke the κ
-joint-acceleration limit 4-5 times as often as its teacher; 1: off); a pair in both windows
-gets the larger weight. With weights, minibatches are drawn with replacement in proportion.
+joint-acceleration limit 4-5.5 times as often as its teacher at 0.5-0.8 m/s; 1: off); a pair in
+both windows gets the larger weight. With weights, minibatches are drawn with replacement in
+proportion.
 
 Either way the policy's log-std is lowered by ``entropy_decrease`` afterwards (not below
 ``min_log_std``): the paper found that without it "the policy search still preferred

@@ -345,7 +345,7 @@ class Trainer:
         if self.pool is None:
             raise RuntimeError("guided update without a reference dataset")
         params = self.guided_params
-        if self.hard_std_set:
+        if self.hard_std_set and self.exploration.hard_std is not None:
             # hCPPO's guided updates (hard_alpha) must not lift exploration.hard_std back to the
             # aCPPO floor: the phase's sigma is its floor from here on
             floor = min(params.min_log_std, float(np.log(self.exploration.hard_std)))
