@@ -242,7 +242,6 @@ class _Log:
                 "executed": np.asarray(executed, dtype=float).copy(),
                 "measured": after[:, [4, 5, 9]],  # forward, lateral velocity, yaw rate
                 "torque": np.abs(info["torque"]).sum(axis=1),
-                "contacts": info["contacts"].sum(axis=1),
                 "feet": info["contacts"].astype(bool),  # each foot down after the step
                 "costs": info["costs"].copy(),
                 "fell": terminated.copy(),
@@ -303,7 +302,7 @@ def _segment_stats(
     reached = log.stacked("measured")  # the velocity reached by each step
     seg_of = np.array([r["segment"] for r in log.rows])
     t_of = np.array([r["t"] for r in log.rows])
-    torque, contacts = log.stacked("torque"), log.stacked("contacts")
+    torque, contacts = log.stacked("torque"), log.stacked("feet").sum(axis=2)
     costs = log.stacked("costs")
     causes = log.stacked("causes")
     since_spawn = log.stacked("since_spawn")
