@@ -12,7 +12,9 @@ whose last change it did not see, count as later). It also counts the
 touchdowns whose foot leaves the ground again within ``BOUNCE`` steps (bounces) and the
 joint-steps over the η limit (5,000 rad/s²: what ends a training episode) with their events.
 ``--checkpoint`` steps a trained policy instead (its mean action): where a clone breaks the
-limit more often than its teacher. Prints one JSON line.
+limit more often than its teacher. And how the feet land: the median speed of a landing foot
+(world frame, the step before its contact) down and along the ground, and the median of its
+leg's largest |q̈| on the touchdown step. Prints one JSON line.
 """
 
 from __future__ import annotations
@@ -56,26 +58,28 @@ def rollout(
     envs: int,
     seconds: float,
     noise: float,
-) -> tuple[np.ndarray, np.ndarray, float]:
-    """Joint accelerations (T, N, 12) and foot contacts (T, N, 4) of every step after the first
-    second, and the κ limit."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Joint accelerations (T, N, 12), foot contacts (T, N, 4) and foot velocities (T, N, 4, 3)
+    of every step after the first second, and the κ limit."""
     cfg = env_config(overrides=overrides)
     env = make_vector_env(envs, cfg)
     actor = agent(cfg, envs, params, checkpoint)
     perturb = NoiseInjector(ActionNoise(noise, "constant", 1), envs, 0)
     commands = np.tile(twist, (envs, 1))
     obs, _ = env.reset(seed=0, options={"command": commands})
-    qdd, contacts = [], []
+    qdd, contacts, foot_vel = [], [], []
     for t in range(int(round(seconds / cfg.control_dt))):
         obs, _, term, trunc, info = env.step(perturb(actor.act(obs)))
         if t * cfg.control_dt >= 1.0:
             qdd.append(info["joint_acceleration"])
             contacts.append(info["contacts"])
+            foot_vel.append(env.state.foot_vel.copy())  # one process: the batched env's state
         if (term | trunc).any():
             actor.reset(np.flatnonzero(term | trunc))
             env.set_command(commands)
     env.close()
-    return np.array(qdd), np.array(contacts), cfg.constraints.kappa.joint_acceleration
+    limit = cfg.constraints.kappa.joint_acceleration
+    return np.array(qdd), np.array(contacts), np.array(foot_vel), limit
 
 
 def events(contacts: np.ndarray) -> np.ndarray:
@@ -109,6 +113,23 @@ def bounces(contacts: np.ndarray) -> tuple[int, int]:
                 later = downs[downs > u]
                 bounced += bool(len(later) and later[0] - u < BOUNCE)
     return touchdowns, bounced
+
+
+def landings(qdd: np.ndarray, contacts: np.ndarray, foot_vel: np.ndarray) -> dict:
+    """How the feet meet the ground: medians over the touchdowns of the landing foot's speed
+    down and along the ground the step before its contact, and of its leg's largest |q̈| on
+    the touchdown step (a foot stopped within one 2.5 ms step by the rigid ground)."""
+    c = contacts.astype(bool)
+    t, e, leg = np.nonzero(c[1:] & ~c[:-1])
+    if not len(t):
+        return {}
+    before = foot_vel[t, e, leg]  # the step before the contact (index t of the pair t, t + 1)
+    joints = np.abs(qdd[t + 1, e][np.arange(len(t))[:, None], 3 * leg[:, None] + np.arange(3)])
+    return {
+        "down_m_s": round(float(np.median(-before[:, 2])), 3),
+        "along_m_s": round(float(np.median(np.linalg.norm(before[:, :2], axis=1))), 3),
+        "peak_qdd": round(float(np.median(joints.max(axis=1)))),
+    }
 
 
 def split(qdd: np.ndarray, contacts: np.ndarray, limit: float, eta_limit: float) -> dict:
@@ -151,10 +172,11 @@ def main() -> None:
     rows = {}
     for text in args.commands.split(";"):
         twist = [float(v) for v in text.split(",")]
-        qdd, contacts, limit = rollout(
+        qdd, contacts, foot_vel, limit = rollout(
             overrides, params, args.checkpoint, twist, args.envs, args.seconds, args.noise
         )
         rows[text] = split(qdd, contacts, limit, eta_limit)
+        rows[text]["landing"] = landings(qdd, contacts, foot_vel)
     line = {
         "benchmark": "trot_touchdowns",
         "controller": args.controller if args.checkpoint is None else None,

@@ -412,3 +412,34 @@ def test_the_learning_benchmark_picks_a_policy_at_the_walking_bar_before_fewer_f
                          (edges, "at_the_rms.pt"), (ties, "b.pt"),
                          (none_at_bar, "eval_128000.pt")):  # fmt: skip
         assert min(scores, key=lambda name: learning.rank(scores[name])) == best
+
+
+def test_trot_touchdowns_reads_a_landing_from_the_step_before_the_contact():
+    """benchmarks/trot_touchdowns.py ``landings`` on a hand-made recording: one foot lands at
+    step 3 (in the air at 2, down at 3) and another at step 2; the speeds are the landing feet's
+    at steps 2 and 1, the peak the largest |q̈| of each landing leg's three joints on its
+    touchdown step; a foot that stays down or in the air is no landing."""
+    spec = importlib.util.spec_from_file_location(
+        "trot_touchdowns", REPO / "benchmarks/trot_touchdowns.py"
+    )
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    steps, envs = 5, 1
+    contacts = np.zeros((steps, envs, 4), dtype=bool)
+    contacts[3:, 0, 1] = True  # RF lands at step 3
+    contacts[2:, 0, 2] = True  # LH lands at step 2
+    contacts[:, 0, 0] = True  # LF down throughout: no landing
+    foot_vel = np.zeros((steps, envs, 4, 3))
+    foot_vel[2, 0, 1] = [0.3, 0.4, -0.6]  # RF before its contact: 0.5 along, 0.6 down
+    foot_vel[1, 0, 2] = [0.0, 1.5, -0.2]  # LH: 1.5 along, 0.2 down
+    foot_vel[3, 0, 1] = [9.0, 9.0, -9.0]  # after the contact: not read
+    qdd = np.zeros((steps, envs, 12))
+    qdd[3, 0, 3:6] = [100.0, -700.0, 50.0]  # RF's joints on its touchdown step
+    qdd[2, 0, 6:9] = [0.0, 0.0, 1100.0]  # LH's
+    qdd[3, 0, 0] = 5000.0  # LF, which did not land
+    assert bench.landings(qdd, contacts, foot_vel) == {
+        "down_m_s": 0.4,  # median of 0.6 and 0.2
+        "along_m_s": 1.0,  # of 0.5 and 1.5
+        "peak_qdd": 900,  # of 700 and 1100
+    }
+    assert bench.landings(qdd, np.ones_like(contacts), foot_vel) == {}
