@@ -100,27 +100,30 @@ def events(contacts: np.ndarray) -> np.ndarray:
     return out
 
 
+def touchdowns(contacts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(step, environment, leg) of every touchdown: the foot in the air at the step, down at
+    the next."""
+    c = contacts.astype(bool)
+    return np.nonzero(~c[:-1] & c[1:])
+
+
 def bounces(contacts: np.ndarray) -> tuple[int, int]:
     """Touchdowns, and those whose foot leaves the ground again within BOUNCE steps."""
-    c = contacts.astype(int)
-    d = np.diff(c, axis=0)
-    touchdowns = bounced = 0
-    for e in range(c.shape[1]):
-        for leg in range(c.shape[2]):
-            ups, downs = np.flatnonzero(d[:, e, leg] == 1), np.flatnonzero(d[:, e, leg] == -1)
-            touchdowns += len(ups)
-            for u in ups:
-                later = downs[downs > u]
-                bounced += bool(len(later) and later[0] - u < BOUNCE)
-    return touchdowns, bounced
+    c = contacts.astype(bool)
+    lifted = c[:-1] & ~c[1:]
+    landed = touchdowns(contacts)
+    bounced = 0
+    for t, e, leg in zip(*landed, strict=True):
+        later = np.flatnonzero(lifted[t + 1 :, e, leg])
+        bounced += bool(len(later) and later[0] + 1 < BOUNCE)
+    return len(landed[0]), bounced
 
 
 def landings(qdd: np.ndarray, contacts: np.ndarray, foot_vel: np.ndarray) -> dict:
     """How the feet meet the ground: medians over the touchdowns of the landing foot's speed
     down and along the ground the step before its contact, and of its leg's largest |q̈| on
     the touchdown step (a foot stopped within one 2.5 ms step by the rigid ground)."""
-    c = contacts.astype(bool)
-    t, e, leg = np.nonzero(c[1:] & ~c[:-1])
+    t, e, leg = touchdowns(contacts)
     if not len(t):
         return {}
     before = foot_vel[t, e, leg]  # the step before the contact (index t of the pair t, t + 1)
