@@ -72,6 +72,7 @@ def test_gen_reference_writes_a_dataset_that_reloads(smoke_dataset, default_cfg)
     assert 0.9 * 2 * steps <= len(table) <= 2 * steps and len(table) == meta["rows"]
     obs, actions, sidecar = load_dataset(path, default_cfg.robot.digest())
     assert obs.shape == (len(table), 109) and actions.shape == (len(table), 12)
+    assert obs.flags.c_contiguous and actions.flags.c_contiguous  # minibatches gather rows
     np.testing.assert_allclose(obs[:, 106], 0.5)  # the schedule's command is in every row
     assert sidecar["schedule"] == [{"command": [0.5, 0.0, 0.0], "duration_s": 3.0}]
     assert sidecar["seed"] == 0 and sidecar["robot_digest"] == default_cfg.robot.digest()

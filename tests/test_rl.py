@@ -709,6 +709,29 @@ def test_start_pairs_are_drawn_in_proportion_to_their_weight(rng):
     assert (drawn < 50).mean() == pytest.approx(50 * 20 / (50 * 20 + 950), abs=0.02)
 
 
+def test_weighted_draws_are_numpys_choice_pair_for_pair(rng):
+    """The pool inverts the weights' cumulative distribution, built once; numpy's
+    ``choice(p=...)`` builds it on every call. Same pairs, same generator state after, over
+    minibatches of several sizes and a held-out part."""
+    n = 5000
+    obs = rng.normal(0, 1, (n, OBS_DIM)).astype(np.float32)
+    obs[:, 0] = np.arange(n)
+    weights = rng.choice([1.0, 5.0, 20.0], n, p=[0.9, 0.07, 0.03])
+    episodes = np.repeat(np.arange(50), 100)
+    pool = ReferencePool(
+        obs, obs[:, :12], np.random.default_rng(3), episodes, val_fraction=0.1, weights=weights
+    )
+    shadow = np.random.default_rng(3)  # the same draws up to the pool's first minibatch
+    held = shadow.choice(np.unique(episodes), 5, replace=False)
+    train = np.flatnonzero(~np.isin(episodes, held))
+    shadow.permutation(train), shadow.permutation(train)  # the literal and fit orders
+    p = weights[train] / weights[train].sum()
+    for size in (1, 7, 512, 4096, 3):
+        drawn = pool.minibatch(size)[0][:, 0].astype(int)
+        np.testing.assert_array_equal(drawn, shadow.choice(train, size, p=p))
+    assert pool.rng.random() == shadow.random()
+
+
 def test_reference_states_get_the_observation_noise_and_the_labels_stay_clean(rng):
     """``algo.guided.obs_noise``: every minibatch's states carry fresh noise of the given std per
     observation entry (zero std: untouched), their labels are the clean actions, and the
@@ -731,3 +754,28 @@ def test_reference_states_get_the_observation_noise_and_the_labels_stay_clean(rn
         assert np.std(noises[-1][:, 5:10]) == pytest.approx(0.2, rel=0.05)
     assert not np.allclose(noises[0][:, 5:10], noises[1][:, 5:10])  # fresh every minibatch
     np.testing.assert_array_equal(pool.held_out()[0], obs[pool.val_idx])
+
+
+def test_gradients_are_clipped_as_clip_grad_norm_does_and_a_nan_is_named():
+    """``clip_finite_gradients``: the same gradients as ``clip_grad_norm_`` bit for bit (finite,
+    and overflowing to an infinite total norm, which zeroes them in both), and a NaN stops the
+    step naming the parameter that holds it."""
+    from gcpo_cli.rl.finite import NonFinite, clip_finite_gradients
+
+    def net(scale: float) -> torch.nn.Module:
+        torch.manual_seed(0)
+        m = torch.nn.Sequential(torch.nn.Linear(5, 7), torch.nn.Tanh(), torch.nn.Linear(7, 2))
+        for p in m.parameters():
+            p.grad = torch.randn_like(p) * scale
+        return m
+
+    for scale in (0.1, 10.0, 1e25):  # under and over the max norm; a total norm of inf
+        mine, theirs = net(scale), net(scale)
+        clip_finite_gradients(mine, 1.0)
+        torch.nn.utils.clip_grad_norm_(theirs.parameters(), 1.0)
+        for a, b in zip(mine.parameters(), theirs.parameters(), strict=True):
+            assert torch.equal(a.grad, b.grad)
+    broken = net(1.0)
+    broken[2].bias.grad[1] = float("nan")
+    with pytest.raises(NonFinite, match=r"the gradient of 2\.bias holds NaN/Inf"):
+        clip_finite_gradients(broken, 1.0)

@@ -97,8 +97,10 @@ def _read(
             f"{meta.get('robot_digest')}, the environment's robot is {robot_digest}"
         )
     _check_time(path, table)
-    obs = table[obs_names()].to_numpy(dtype=np.float32)
-    actions = table[ACTION_COLUMNS].to_numpy(dtype=np.float32)
+    # row-major: the parquet's columns come out column-major, and a minibatch of rows gathered
+    # from that took 5.8 ms for 4,096 pairs of the 960 k of a walk run, 0.15 ms from this
+    obs = np.ascontiguousarray(table[obs_names()].to_numpy(dtype=np.float32))
+    actions = np.ascontiguousarray(table[ACTION_COLUMNS].to_numpy(dtype=np.float32))
     if not (np.isfinite(obs).all() and np.isfinite(actions).all()):
         raise GcpoError(f"reference dataset '{path}' contains NaN or Inf values")
     keys = table["env"].to_numpy(np.int64) * 1_000_000 + table["episode"].to_numpy(np.int64)

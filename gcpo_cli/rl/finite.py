@@ -35,3 +35,15 @@ def require_finite_gradients(module: torch.nn.Module) -> None:
     for name, p in module.named_parameters():
         if p.grad is not None and not torch.isfinite(p.grad).all():
             raise NonFinite(f"the gradient of {name} holds NaN/Inf")
+
+
+def clip_finite_gradients(module: torch.nn.Module, max_norm: float) -> None:
+    """The gradients scaled to a total norm of at most ``max_norm`` (``clip_grad_norm_``, in its
+    two halves), after :func:`require_finite_gradients`. That check runs only where the total
+    norm is not finite, which it is whenever a gradient holds a NaN/Inf: one reduction instead
+    of one per parameter (1 ms of a ~30 ms PPO minibatch step, profiled)."""
+    params = list(module.parameters())
+    total = torch.nn.utils.get_total_norm([p.grad for p in params if p.grad is not None])
+    if not torch.isfinite(total):
+        require_finite_gradients(module)  # names the parameter; an overflow alone goes on
+    torch.nn.utils.clip_grads_with_norm_(params, max_norm, total)

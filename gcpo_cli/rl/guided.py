@@ -113,7 +113,9 @@ class ReferencePool:
         weights: np.ndarray | None = None,
         obs_noise: np.ndarray | None = None,
     ) -> None:
-        self.obs, self.actions = obs.astype(np.float32), actions.astype(np.float32)
+        # copies, row-major whatever the caller's layout: every use gathers rows
+        self.obs = np.array(obs, dtype=np.float32, order="C")
+        self.actions = np.array(actions, dtype=np.float32, order="C")
         self.rng = rng
         # (obs_dim,) std of the noise added to every minibatch's states (``algo.guided.obs_noise``)
         self.obs_noise = None if obs_noise is None else np.asarray(obs_noise, dtype=np.float32)
@@ -126,10 +128,16 @@ class ReferencePool:
         self.remaining = rng.permutation(self.train_idx)  # literal: what is left of D
         self.order = rng.permutation(self.train_idx)  # fit: the current pass
         self.cursor = 0
-        self.p = None  # fit with weights: drawn in proportion, with replacement
+        # fit with weights: drawn in proportion, with replacement, by inverting their cumulative
+        # distribution, built once here. ``rng.choice(..., p=...)`` rebuilds it (and checks p)
+        # on every call: 9.5 ms of a 30-40 ms guided step over the 912 k pairs of a walk run,
+        # whatever the minibatch size. The same arithmetic and the same uniform draws as
+        # choice, so the same pairs (tests/test_rl.py)
+        self.cdf = None
         if weights is not None and not np.all(weights[self.train_idx] == 1):
             w = weights[self.train_idx].astype(float)
-            self.p = w / w.sum()
+            self.cdf = (w / w.sum()).cumsum()
+            self.cdf /= self.cdf[-1]
 
     def __len__(self) -> int:
         return len(self.remaining)
@@ -143,8 +151,8 @@ class ReferencePool:
         """The next ``size`` pairs of the current shuffled pass (fit); a new pass when done. With
         weights, ``size`` pairs drawn in proportion to them instead. With ``obs_noise``, the
         states come with fresh Gaussian noise of that std (the labels stay clean)."""
-        if self.p is not None:
-            used = self.rng.choice(self.train_idx, size, p=self.p)
+        if self.cdf is not None:
+            used = self.train_idx[self.cdf.searchsorted(self.rng.random(size), side="right")]
         else:
             if self.cursor + size > len(self.order):
                 self.order, self.cursor = self.rng.permutation(self.train_idx), 0
@@ -275,12 +283,13 @@ def _fit(policy, optimizer, pool, it_max, p) -> dict[str, float]:
         obs, target = (torch.as_tensor(a) for a in pool.minibatch(p.minibatch))
         losses.append(_step(policy, optimizer, obs, target))
     tail = losses[-max(1, len(losses) // 10) :]
+    after = _mse(policy, val_obs, val_act)
     return {
         "guided_pairs": float(steps * p.minibatch),
         "guided_steps": float(steps),
         "guided_mse_before": before,
-        "guided_mse_after": _mse(policy, val_obs, val_act),
+        "guided_mse_after": after,
         "guided_mse_train": float(np.mean(tail)),  # the last tenth of the update's minibatches
-        "guided_mse_val": _mse(policy, val_obs, val_act),
+        "guided_mse_val": after,
         "guided_val_pairs": float(len(val_obs)),
     }

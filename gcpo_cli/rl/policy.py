@@ -83,3 +83,10 @@ class ActorCritic(nn.Module):
     def values(self, obs: torch.Tensor) -> torch.Tensor:
         """(B, 1 + n_costs): the reward value, then one value per constraint cost."""
         return self.critic(self.norm(obs))
+
+    def heads(self, obs: torch.Tensor) -> tuple[torch.distributions.Normal, torch.Tensor]:
+        """``distribution`` and ``values`` of the same states, normalised once (the PPO loss
+        needs both on every minibatch)."""
+        x = self.norm(obs)
+        mean = self.action_offset + self.actor(x)
+        return torch.distributions.Normal(mean, self.log_std.exp()), self.critic(x)

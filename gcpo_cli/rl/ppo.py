@@ -28,7 +28,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from gcpo_cli.rl.finite import require_finite_gradients
+from gcpo_cli.rl.finite import clip_finite_gradients
 from gcpo_cli.rl.policy import ActorCritic
 from gcpo_cli.rl.storage import SampleBatch
 
@@ -82,13 +82,13 @@ def loss_terms(
 ) -> dict[str, torch.Tensor]:
     """Every term of L^{CCLIP+VF+S} on the minibatch ``idx``; ``loss`` is what is minimised.
     With zeta = 0 it is PPO's L^{CLIP+VF+S}."""
-    dist = policy.distribution(b.obs[idx])
+    dist, values = policy.heads(b.obs[idx])
     logp = dist.log_prob(b.actions[idx]).sum(-1)
     ratio = torch.exp(logp - b.logp[idx])
     clip_obj = surrogate(ratio, b.advantages[idx], p.clip)
     cost_change = cost_surrogate(ratio, b.cost_advantages[idx], p.clip)
     penalty = (zeta * (b.mean_costs + cost_change)).sum() / b.advantage_std  # sum zeta_i J_Ci
-    value_loss = ((policy.values(b.obs[idx]) - b.returns[idx]) ** 2).mean()
+    value_loss = ((values - b.returns[idx]) ** 2).mean()
     entropy = dist.entropy().sum(-1).mean()
     loss = -(clip_obj - penalty) + p.value_coef * value_loss - p.entropy_coef * entropy
     with torch.no_grad():
@@ -133,8 +133,7 @@ def update(
                 terms["loss"] = terms["loss"] + terms["imitation_loss"]
             optimizer.zero_grad()
             (terms["value_loss"] if critic_only else terms["loss"]).backward()
-            require_finite_gradients(policy)
-            nn.utils.clip_grad_norm_(policy.parameters(), p.max_grad_norm)
+            clip_finite_gradients(policy, p.max_grad_norm)
             optimizer.step()
             for k, v in terms.items():
                 sums[k] = sums.get(k, 0.0) + float(v.detach())
