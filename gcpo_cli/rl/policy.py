@@ -72,7 +72,10 @@ class ActorCritic(nn.Module):
 
     def mean(self, obs: torch.Tensor) -> torch.Tensor:
         """The deterministic action (joint targets, rad): what is deployed and exported."""
-        return self.action_offset + self.actor(self.norm(obs))
+        return self._action(self.norm(obs))
+
+    def _action(self, normalised: torch.Tensor) -> torch.Tensor:
+        return self.action_offset + self.actor(normalised)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         return self.mean(obs)
@@ -88,5 +91,4 @@ class ActorCritic(nn.Module):
         """``distribution`` and ``values`` of the same states, normalised once (the PPO loss
         needs both on every minibatch)."""
         x = self.norm(obs)
-        mean = self.action_offset + self.actor(x)
-        return torch.distributions.Normal(mean, self.log_std.exp()), self.critic(x)
+        return torch.distributions.Normal(self._action(x), self.log_std.exp()), self.critic(x)
