@@ -57,10 +57,12 @@ def _trot_with(cfg, **params):
 def path_derivatives(trot, s, liftoff, ground, touchdown):
     """The swing path at phases ``s`` and its first and second derivatives in ``s``."""
     stance = np.zeros((1, 4), dtype=bool)
+    gains = trot.p.scheduled(np.zeros(1))  # standing's: the slow end of the schedule
     h = 1e-4
 
     def at(x):
-        return trot._swing_path(np.full((1, 4), x), liftoff, ground, touchdown, stance, clip=False)
+        phase = np.full((1, 4), x)
+        return trot._swing_path(phase, liftoff, ground, touchdown, stance, gains, clip=False)
 
     path, before, after = at(s), at(s - h), at(s + h)
     return path, (after - before) / (2 * h), (after - 2 * path + before) / h**2
@@ -109,6 +111,25 @@ def test_every_swing_profile_leaves_and_meets_the_ground_at_the_stance_speed(def
             np.testing.assert_allclose(speed[..., 2], 0.0, atol=1e-6, err_msg=profile)
         path = path_derivatives(trot, 0.5, liftoff, ground, touchdown)[0]
         np.testing.assert_allclose(path[..., 2], floor + trot.p.clearance, atol=1e-12)
+
+
+def test_the_swing_clearance_follows_the_speed_schedule(default_cfg, rng):
+    """``controller=trot_low_swing``: feet lifted 5 cm up to slow_speed, 8 cm from fast_speed
+    on, blended between; the lift-off and touchdown heights do not move."""
+    from gcpo_cli.control.trot import TrotController
+
+    params = trot_params("trot_low_swing")
+    trot = TrotController(default_cfg.robot, 1, default_cfg.control_dt, 48.0, params)
+    liftoff, touchdown = rng.uniform(-0.4, 0.4, (2, 1, 4, 2))
+    ground, stance = np.zeros((1, 4, 2)), np.zeros((1, 4), dtype=bool)
+    floor = -trot._foot_centre_height
+    middle = (params.slow_speed + params.fast_speed) / 2
+    for speed, height in ((0.0, 0.05), (params.slow_speed, 0.05), (middle, 0.065), (1.0, 0.08)):
+        gains = params.scheduled(np.array([speed]))
+        depth = params.touchdown_depth  # aimed below the ground, smoothstepped in
+        for s, lift in ((0.5, height - depth / 2), (0.0, 0.0), (1.0, -depth)):
+            path = trot._swing_path(np.full((1, 4), s), liftoff, ground, touchdown, stance, gains)
+            np.testing.assert_allclose(path[..., 2], floor + lift, atol=1e-12, err_msg=speed)
 
 
 def test_stance_forces_sum_to_the_lateral_force_and_the_yaw_moment(default_cfg):

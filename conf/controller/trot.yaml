@@ -4,7 +4,7 @@
 name: trot                 # the option's name (evaluate tells agents apart by it)
 period: 0.3                # s, one gait cycle
 duty: 0.7                  # fraction of the period a foot is on the ground (> 0.5: overlap)
-clearance: 0.05            # m, swing height above the ground
+clearance: 0.05            # m, swing height above the ground (scheduled: fast may set it)
 swing_profile: cosine      # the swing path's shape: cosine (a cosine lift and a cubic Hermite in
                            # x-y; both jump in acceleration at lift-off and touchdown, the
                            # cosine by 2 pi^2 clearance / T_swing^2), smooth_lift (the lift

@@ -213,7 +213,7 @@ class TrotController:
             landing = g["landing_gain"] * (heave[:, None] - pitch_rate * self.nominal_xy[:, 0])
 
         def swing_path(at: np.ndarray, clip: bool = True) -> np.ndarray:
-            path = self._swing_path(at, self.liftoff, ground, touchdown, stance, clip, floor)
+            path = self._swing_path(at, self.liftoff, ground, touchdown, stance, g, clip, floor)
             if landing is not None:
                 late = np.clip((np.clip(at, 0.0, 1.0) - 0.5) / 0.2, 0.0, 1.0) * ~stance
                 path[..., 2] -= landing * late
@@ -329,6 +329,7 @@ class TrotController:
         ground: np.ndarray,
         touchdown: np.ndarray,
         stance: np.ndarray,
+        gains: dict[str, np.ndarray],
         clip: bool = True,
         floor: np.ndarray | None = None,
     ) -> np.ndarray:
@@ -338,12 +339,13 @@ class TrotController:
         touchdown, leaving and meeting the ground at the stance feet's speed ``ground`` (per
         swing) so that a landing foot is not stopped dead by the ground, and a cosine lift to
         ``clearance`` (``swing_profile``: cosine), or both with zero acceleration at the ends
-        (smooth). The lift is above the kinematic stance's ground, or with ``floor`` (N, 1), the
-        ground's height below the base, above a line from the lifted foot's height to it."""
+        (smooth); ``clearance`` is among the scheduled ``gains`` (TrotParams.scheduled). The
+        lift is above the kinematic stance's ground, or with ``floor`` (N, 1), the ground's
+        height below the base, above a line from the lifted foot's height to it."""
         s = np.clip(s, 0.0, 1.0) if clip else s
         lift_shape, xy_shape = SWING_PROFILES[self.p.swing_profile]
         xy = XY_PATHS[xy_shape](s[..., None], liftoff[..., :2], ground, touchdown)
-        lift = LIFTS[lift_shape](s, self.p.clearance)
+        lift = LIFTS[lift_shape](s, gains["clearance"])
         blend = s**2 * (3.0 - 2.0 * s)  # smoothstep: no speed at lift-off and touchdown
         if self.p.touchdown_depth:  # aimed below the ground, so that a late foot lands on time
             lift = lift - self.p.touchdown_depth * blend

@@ -135,4 +135,5 @@ SCHEDULED = (
     "swing_feedforward",
     "swing_pitch_gain",
     "landing_gain",
+    "clearance",
 )
