@@ -77,6 +77,27 @@ def test_torque_targets_make_a_pd_drive_push_the_torque(rng):
     np.testing.assert_allclose(p.kp * (target - q) - p.kd * qd, tau, atol=1e-12)
 
 
+def test_unloaded_damping_lets_an_unloading_leg_move_unbraked(default_cfg, rng):
+    """A stance leg at zero load pushes no force. Without ``unloaded_damping`` its target is its
+    measured joints, and the PD drive brakes it by k_d qd (a hind knee at lift-off, measured);
+    with it at 1 the drive's torque on the moving leg is zero."""
+    from gcpo_cli.control.balance import wrench_targets
+    from gcpo_cli.robot.kinematics import Geometry
+
+    robot, p = default_cfg.robot, sea_params()
+    geometry = Geometry.of([robot] * 2)
+    q = robot.nominal_q + rng.uniform(-0.2, 0.2, (2, 12))
+    qd = rng.normal(0.0, 1.5, (2, 12))
+    feet = np.tile(robot.nominal_feet, (2, 1, 1))
+    wrench = np.tile([0.0, 0.0, 300.0, 0.0, 0.0, 0.0], (2, 1))
+    idle = np.zeros((2, 4))  # every leg unloaded
+    level = np.tile(np.eye(3), (2, 1, 1))
+    for share, braking in ((0.0, -p.kd * qd), (1.0, 0.0 * qd)):
+        b = _balance(unloaded_damping=share)
+        target = wrench_targets(b, geometry, wrench, feet, idle, idle, q, qd, level, p.kp, p.kd)
+        np.testing.assert_allclose(p.kp * (target - q) - p.kd * qd, braking, atol=1e-9)
+
+
 def _walk(option: str, forward: float, seconds: float) -> tuple[float, float]:
     """Falls are asserted away; returns the share of steps over the κ joint-acceleration limit
     after the first second, and the mean forward speed then."""

@@ -216,6 +216,35 @@ def test_swing_feedforward_lets_the_drives_follow_the_swing_path():
     assert fed < 0.7 * plain, (plain, fed)  # measured: 0.15 rad -> 0.08 rad
 
 
+def test_liftoff_damping_fade_feeds_the_measured_speeds_damping_into_the_lift(default_cfg, rng):
+    """``liftoff_damping_fade``: a lifted leg's targets carry k_d qd / k_p of its measured
+    joint speeds, fading from 1 at lift-off to 0 at that share of the swing; stance legs and
+    later swing are as without it."""
+    from gcpo_cli.control.trot import TrotController
+
+    on = trot_params("trot_damped_liftoff")
+    off = trot_params("trot_damped_liftoff", liftoff_damping_fade=0.0)
+    s_ = obs_slices()
+    obs = np.zeros((1, 109))
+    obs[:, s_["base_height"]] = on.height
+    obs[:, s_["joint_position"]] = default_cfg.robot.nominal_q
+    obs[:, s_["joint_velocity"]] = rng.normal(0.0, 2.0, (1, 36))
+    obs[:, s_["command"]] = [0.5, 0.0, 0.0]
+    kp, kd = 48.0, 1.0
+    for phase in (on.duty + 0.01, on.duty + 0.2):  # LF and RH just lifted, and later in swing
+        actions = []
+        for params in (on, off):
+            trot = TrotController(default_cfg.robot, 1, default_cfg.control_dt, kp, params, kd)
+            trot.still[:] = False
+            trot.phase[:] = phase
+            actions.append(trot.act(obs))
+        s = np.clip((trot.leg_phase() - on.duty) / (1.0 - on.duty), 0.0, 1.0)
+        fade = np.clip(1.0 - s / on.liftoff_damping_fade, 0.0, 1.0) * ~trot.stance
+        expected = kd * obs[:, s_["joint_velocity"]][:, :12] / kp * np.repeat(fade, 3, axis=1)
+        np.testing.assert_allclose(actions[0] - actions[1], expected, atol=1e-12)
+        assert np.any(expected) == (phase < on.duty + 0.1)
+
+
 def test_omnidirectional_trot_targets_have_no_one_step_jumps_at_speed():
     """A clone learns the teacher's action from what it observes; one-step target jumps are not
     in that. Two were measured and removed: the swing path's derivatives clipped at lift-off and

@@ -73,6 +73,9 @@ swing_feedforward_fade: 0.0  # share of the swing over which it fades in after l
 landing_gain: 0.0          # s: late in the swing (from mid-swing, ramped in over a fifth of it)
                            # the swing foot's target is raised by this much per m/s that its hip
                            # falls (base heave and pitch rate; early touchdowns)
+liftoff_damping_fade: 0.0  # force stance: share of the swing over which the drive's damping on the
+                           # measured joint speeds, k_d qd / k_p, is still fed to a lifted leg,
+                           # fading from 1 at lift-off (0: off)
 # How the stance legs carry the body (gcpo_cli/control/balance.py): position (foot targets moved
 # kinematically, the drives' springs carrying the weight, plus the fed-forward forces above) or
 # force (the stance legs push the forces a body wrench calls for, through targets at the measured
@@ -99,6 +102,8 @@ balance:                   # stance_mode force only: the body's PD laws, as acce
   lead: 0.005              # s, the measured joints led by the drive's delay
   damping_compensation: 1.0  # share of the drive's damping k_d qd fed forward in stance
   unload_lead: 0.0         # s: the load reaches zero this long before lift-off
+  unloaded_damping: 0.0    # share of the drive's damping k_d qd fed forward on the unloaded share
+                           # of a stance leg (damping_compensation pays it on the loaded share)
   regularisation: 0.01     # the cost of a foot's force, over its load share (balance.py)
   torque_weighting: null   # null: that cost on the force; lambda: on the joint torques it takes,
                            # plus lambda of the force (balance.distribute). 0.05: the stance

@@ -52,6 +52,7 @@ class BalanceParams:
     lead: float  # s: the measured joints are led by this much (the drive's delay)
     damping_compensation: float  # share of the drive's damping k_d qd fed forward in stance
     unload_lead: float  # s: a stance foot's load reaches zero this long before its lift-off
+    unloaded_damping: float  # share of k_d qd fed forward on a stance leg's unloaded share
     regularisation: float  # e: the cost of a foot's force per unit of 1 / its load share
     torque_weighting: float | None  # None: that cost on |f|; else on |J^T f|, plus this of |f|
 
@@ -187,7 +188,11 @@ def wrench_targets(
     frame ``to_level``): split over the ``feet`` by ``share`` (:func:`distribute`, on the joint
     torques when ``torque_weighting`` is set), each leg's tau = -J^T f through
     :func:`torque_targets`. The measured joint speeds count by ``load`` (N, 4): none at
-    lift-off, so that the swing path starts at the joints without their speed."""
+    lift-off, so that the swing path starts at the joints without their speed; but with
+    ``b.unloaded_damping`` the drive's damping on them is paid for on the unloaded share too.
+    Without it an unloading hind knee, opening at ~1.5 rad/s as the body passes over its foot,
+    was braked by the drive's damping (~2.5 N m) and the freed shank reversed in one step at
+    lift-off (~340 rad/s², half of all lift-offs over the κ limit, measured at 0.5 m/s)."""
     jacobians = foot_jacobians(geometry, q)  # base frame
     levelled = None  # the Jacobians in the wrench's frame, for the torque-weighted split
     if b.torque_weighting is not None:
@@ -196,6 +201,9 @@ def wrench_targets(
     force = np.einsum("nji,nkj->nki", to_level, force)  # into the base frame
     tau = -np.einsum("nlcj,nlc->nlj", jacobians, force)
     leg_speed = qd * np.repeat(load, 3, axis=1)
-    return torque_targets(
+    targets = torque_targets(
         q, leg_speed, tau.reshape(len(q), 12), kp, kd * b.damping_compensation, b.lead
     )
+    if b.unloaded_damping > 0:  # the drive's damping paid for on the unloaded share too
+        targets = targets + b.unloaded_damping * kd * (qd - leg_speed) / kp
+    return targets

@@ -265,6 +265,11 @@ class TrotController:
                 fade = np.clip(np.minimum(s, 1.0 - s) / p.swing_feedforward_fade, 0.0, 1.0)
                 swinging = swinging * np.repeat(fade, 3, axis=1)
             q = q + g["swing_feedforward"] * offset * swinging
+        if p.stance_mode == "force" and p.liftoff_damping_fade > 0:
+            # the drive's damping on the measured joint speeds paid for into the lift, fading
+            # out over that share of the swing: the stance's speed carried on, not braked
+            fade = np.clip(1.0 - s / p.liftoff_damping_fade, 0.0, 1.0) * ~stance
+            q = q + self.kd * qd_now / self.kp * np.repeat(fade, 3, axis=1)
         if p.stance_mode == "force":
             held = self._force_stance(
                 obs, rpy, q_now, qd_now, psi, stepping, to_level, heave, error, g

@@ -53,6 +53,7 @@ class TrotParams:
     swing_inertia: tuple[float, float, float]
     swing_feedforward_fade: float
     landing_gain: float
+    liftoff_damping_fade: float
     stance_mode: str
     touchdown_depth: float
     attitude_filter_s: float
