@@ -7,7 +7,7 @@
 # into the first 15 % of the swing (liftoff_damping_fade). Measured (BENCHMARKS.md "Reference
 # controller", third session of 2026-12-25; benchmarks/trot_touchdowns.py on the network, kappa
 # qdd against trot_low_swing's): 0.5 m/s 3.1 -> 2.1 %, lift-off joint-steps 156 -> 14; 0.5 m/s
-# sideways 5.1 -> 4.4 %; 1 m/s 9.9 -> 7.4 %, and none of its touchdowns bounce (31.7 %).
+# sideways 5.1 -> 4.4 %; 1 m/s 10.4 -> 7.4 %, and none of its touchdowns bounce (31.7 %).
 defaults:
   - trot_low_swing
   - _self_

@@ -25,7 +25,10 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
 - or (``stance_mode: force``, ``controller=trot_force``) stance legs are force sources: each
   pushes its share of a body wrench (PD laws on height, attitude, velocity, yaw rate) through
   targets at its measured joints, unloads before lift-off, and the swing starts where the foot
-  is (gcpo_cli/control/balance.py). Measured: κ q̈ at 0.5 m/s 15 % -> 3-4 % of steps.
+  is (gcpo_cli/control/balance.py). Measured: κ q̈ at 0.5 m/s 15 % -> 3-4 % of steps;
+- with the force stance, the drive's damping k_d q̇ may be paid for through the lift-off, on an
+  unloading leg and into the lift (``balance.unloaded_damping``, ``liftoff_damping_fade``,
+  ``controller=trot_damped_liftoff``): unpaid, it braked the hind knees at every lift-off.
 
 What each option measures on every command of the task: BENCHMARKS.md "Reference controller"
 (``gcpo gen-reference experiment=reference_check controller=<option>``).
