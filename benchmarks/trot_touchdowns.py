@@ -14,7 +14,9 @@ joint-steps over the η limit (5,000 rad/s²: what ends a training episode) with
 ``--checkpoint`` steps a trained policy instead (its mean action): where a clone breaks the
 limit more often than its teacher. And how the feet land: the median speed of a landing foot
 (world frame, the step before its contact) down and along the ground, and the median of its
-leg's largest |q̈| on the touchdown step. Prints one JSON line.
+leg's largest |q̈| on the touchdown step. For the trot, the same joint-steps by the step of its
+half gait cycle (its clock: 0 where a diagonal pair touches down) and by joint, for the pair
+that lands there and the pair that swings (``kappa_by_half_cycle``). Prints one JSON line.
 """
 
 from __future__ import annotations
@@ -39,6 +41,8 @@ from gcpo_cli.rl.checkpoint import check_checkpoint, load_checkpoint
 WINDOW = 12  # control steps (30 ms) that count as "just after" a touchdown or a lift-off
 BOUNCE = 20  # a touchdown whose foot lifts within this many steps (50 ms) bounced
 EVENTS = ("touchdown", "stance_after_air", "stance", "liftoff", "swing_after_contact", "swing")
+HALF_CYCLE_BINS = 10  # kappa_by_half_cycle: bins over the half gait cycle
+JOINTS = ("HAA", "HFE", "KFE")
 
 
 def agent(cfg: EnvConfig, envs: int, params: TrotParams, checkpoint: Path | None):
@@ -58,19 +62,23 @@ def rollout(
     envs: int,
     seconds: float,
     noise: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """Joint accelerations (T, N, 12), foot contacts (T, N, 4) and foot velocities (T, N, 4, 3)
-    of every step after the first second, and the κ limit."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None, float]:
+    """Joint accelerations (T, N, 12), foot contacts (T, N, 4), foot velocities (T, N, 4, 3)
+    and the trot's clock (T, N; None for a policy) of every step after the first second, and
+    the κ limit."""
     cfg = env_config(overrides=overrides)
     env = make_vector_env(envs, cfg)
     actor = agent(cfg, envs, params, checkpoint)
     perturb = NoiseInjector(ActionNoise(noise, "constant", 1), envs, 0)
     commands = np.tile(twist, (envs, 1))
     obs, _ = env.reset(seed=0, options={"command": commands})
-    qdd, contacts, foot_vel = [], [], []
+    qdd, contacts, foot_vel, clock = [], [], [], []
     for t in range(int(round(seconds / cfg.control_dt))):
-        obs, _, term, trunc, info = env.step(perturb(actor.act(obs)))
+        action = actor.act(obs)
+        phase = actor.trot.phase.copy() if isinstance(actor, TrotAgent) else None
+        obs, _, term, trunc, info = env.step(perturb(action))
         if t * cfg.control_dt >= 1.0:
+            clock.append(phase)
             qdd.append(info["joint_acceleration"])
             contacts.append(info["contacts"])
             foot_vel.append(env.state.foot_vel.copy())  # one process: the batched env's state
@@ -79,7 +87,8 @@ def rollout(
             env.set_command(commands)
     env.close()
     limit = cfg.constraints.kappa.joint_acceleration
-    return np.array(qdd), np.array(contacts), np.array(foot_vel), limit
+    clock = None if checkpoint is not None else np.array(clock)
+    return np.array(qdd), np.array(contacts), np.array(foot_vel), clock, limit
 
 
 def events(contacts: np.ndarray) -> np.ndarray:
@@ -135,6 +144,30 @@ def landings(qdd: np.ndarray, contacts: np.ndarray, foot_vel: np.ndarray) -> dic
     }
 
 
+def by_half_cycle(qdd: np.ndarray, clock: np.ndarray, limit: float) -> dict[str, list[int]]:
+    """Joint-steps over the κ limit by bin of the half gait cycle the trot's ``clock`` (T, N)
+    was in when it acted: the step after the clock's touchdown of a diagonal pair (LF+RH at
+    phase 0, RF+LH at 0.5) is bin 0's first, and the rows are the joints of that landing pair
+    and of the other (swinging) pair, front and hind; rows without a count are left out."""
+    over = np.abs(qdd) > limit  # (T, N, 12): legs LF, RF, LH, RH x HAA, HFE, KFE
+    half = np.floor((2.0 * clock % 1.0) * HALF_CYCLE_BINS).astype(int)
+    half = half.clip(0, HALF_CYCLE_BINS - 1)
+    first = clock % 1.0 < 0.5  # LF+RH touched down at this half's start
+    rows = {}
+    for role in ("landing", "swinging"):
+        for leg_pair, in_half in (((0, 3), first), ((1, 2), ~first)):
+            if role == "swinging":
+                in_half = ~in_half
+            for leg in leg_pair:
+                end = "front" if leg < 2 else "hind"
+                for j, name in enumerate(JOINTS):
+                    hit = over[..., 3 * leg + j] & in_half
+                    key = f"{role}_{end}_{name}"
+                    counts = np.bincount(half[hit], minlength=HALF_CYCLE_BINS)
+                    rows[key] = rows.get(key, 0) + counts
+    return {key: [int(c) for c in counts] for key, counts in rows.items() if counts.any()}
+
+
 def split(qdd: np.ndarray, contacts: np.ndarray, limit: float, eta_limit: float) -> dict:
     """Steps over the κ limit, and the joint-steps over the κ and η limits by gait event."""
     event = np.repeat(events(contacts), 3, axis=2)  # each leg's event for its three joints
@@ -168,6 +201,8 @@ def main() -> None:
     parser.add_argument("--checkpoint", type=Path, default=None, help="a policy instead (.pt)")
     args = parser.parse_args()
     option = group_option("controller", args.controller, stage="gen_reference")
+    # --set fast.<gain> may add a scheduled gain; TrotParams still rejects an unknown key
+    OmegaConf.set_struct(option, False)
     params = TrotParams.from_config(OmegaConf.merge(option, OmegaConf.from_dotlist(args.set)))
     drives = ["actuator=net", f"actuator.path={args.net}"] if args.net else ["actuator=sea"]
     overrides = [*drives, "constraints.eta.enabled=false", "task.max_episode_steps=100000"]
@@ -175,11 +210,13 @@ def main() -> None:
     rows = {}
     for text in args.commands.split(";"):
         twist = [float(v) for v in text.split(",")]
-        qdd, contacts, foot_vel, limit = rollout(
+        qdd, contacts, foot_vel, clock, limit = rollout(
             overrides, params, args.checkpoint, twist, args.envs, args.seconds, args.noise
         )
         rows[text] = split(qdd, contacts, limit, eta_limit)
         rows[text]["landing"] = landings(qdd, contacts, foot_vel)
+        if clock is not None:
+            rows[text]["kappa_by_half_cycle"] = by_half_cycle(qdd, clock, limit)
     line = {
         "benchmark": "trot_touchdowns",
         "controller": args.controller if args.checkpoint is None else None,

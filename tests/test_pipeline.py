@@ -443,3 +443,27 @@ def test_trot_touchdowns_reads_a_landing_from_the_step_before_the_contact():
         "peak_qdd": 900,  # of 700 and 1100
     }
     assert bench.landings(qdd, np.ones_like(contacts), foot_vel) == {}
+
+
+def test_trot_touchdowns_maps_violations_onto_the_half_gait_cycle():
+    """``by_half_cycle`` on a hand-made recording: at clock phase 0.05 (LF+RH landed at 0, bin
+    1 of 10) the RH knee and the LH hip are over the limit: a landing hind knee and a swinging
+    hind HAA; at phase 0.55 (RF+LH landed at 0.5, bin 1) the LF knee: a swinging front knee; a
+    joint under the limit counts nowhere, and rows with no count are left out."""
+    spec = importlib.util.spec_from_file_location(
+        "trot_touchdowns", REPO / "benchmarks/trot_touchdowns.py"
+    )
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    clock = np.array([[0.05], [0.55]])  # (T, N)
+    qdd = np.zeros((2, 1, 12))
+    qdd[0, 0, 11] = 400.0  # RH_KFE
+    qdd[0, 0, 6] = -350.0  # LH_HAA
+    qdd[0, 0, 1] = 299.0  # LF_HFE, under the limit
+    qdd[1, 0, 2] = 500.0  # LF_KFE
+    one_in_bin_1 = [0, 1] + [0] * 8
+    assert bench.by_half_cycle(qdd, clock, 300.0) == {
+        "landing_hind_KFE": one_in_bin_1,
+        "swinging_hind_HAA": one_in_bin_1,
+        "swinging_front_KFE": one_in_bin_1,
+    }
