@@ -146,25 +146,23 @@ def landings(qdd: np.ndarray, contacts: np.ndarray, foot_vel: np.ndarray) -> dic
 
 def by_half_cycle(qdd: np.ndarray, clock: np.ndarray, limit: float) -> dict[str, list[int]]:
     """Joint-steps over the κ limit by bin of the half gait cycle the trot's ``clock`` (T, N)
-    was in when it acted: the step after the clock's touchdown of a diagonal pair (LF+RH at
-    phase 0, RF+LH at 0.5) is bin 0's first, and the rows are the joints of that landing pair
-    and of the other (swinging) pair, front and hind; rows without a count are left out."""
+    was at when it acted: the step on which a diagonal pair's clock touches down (LF+RH at
+    phase 0, RF+LH at 0.5) opens bin 0, and the rows are the joints of that landing pair and
+    of the other (swinging) pair, front and hind; rows without a count are left out."""
     over = np.abs(qdd) > limit  # (T, N, 12): legs LF, RF, LH, RH x HAA, HFE, KFE
     half = np.floor((2.0 * clock % 1.0) * HALF_CYCLE_BINS).astype(int)
     half = half.clip(0, HALF_CYCLE_BINS - 1)
-    first = clock % 1.0 < 0.5  # LF+RH touched down at this half's start
+    lf_rh_landed = clock % 1.0 < 0.5  # LF+RH touched down at this half's start
     rows = {}
-    for role in ("landing", "swinging"):
-        for leg_pair, in_half in (((0, 3), first), ((1, 2), ~first)):
-            if role == "swinging":
-                in_half = ~in_half
-            for leg in leg_pair:
-                end = "front" if leg < 2 else "hind"
-                for j, name in enumerate(JOINTS):
-                    hit = over[..., 3 * leg + j] & in_half
-                    key = f"{role}_{end}_{name}"
-                    counts = np.bincount(half[hit], minlength=HALF_CYCLE_BINS)
-                    rows[key] = rows.get(key, 0) + counts
+    for leg in range(4):
+        landed = lf_rh_landed if leg in (0, 3) else ~lf_rh_landed
+        end = "front" if leg < 2 else "hind"
+        for role, in_role in (("landing", landed), ("swinging", ~landed)):
+            for j, name in enumerate(JOINTS):
+                hits = half[over[..., 3 * leg + j] & in_role]
+                counts = np.bincount(hits, minlength=HALF_CYCLE_BINS)
+                key = f"{role}_{end}_{name}"  # LF and RF add up, as do LH and RH
+                rows[key] = rows.get(key, 0) + counts
     return {key: [int(c) for c in counts] for key, counts in rows.items() if counts.any()}
 
 
