@@ -7,6 +7,7 @@ import dataclasses
 import numpy as np
 
 from gcpo_cli.control.balance import BalanceParams, distribute, torque_targets
+from gcpo_cli.env.layout import obs_slices
 from tests.conftest import make_batch, sea_params, trot_params
 
 
@@ -96,6 +97,39 @@ def test_unloaded_damping_lets_an_unloading_leg_move_unbraked(default_cfg, rng):
         b = _balance(unloaded_damping=share)
         target = wrench_targets(b, geometry, wrench, feet, idle, idle, q, qd, level, p.kp, p.kd)
         np.testing.assert_allclose(p.kp * (target - q) - p.kd * qd, braking, atol=1e-9)
+
+
+def test_height_adaptation_raises_the_height_target_with_the_integral_share(default_cfg, rng):
+    """``balance.height_adaptation``: with the height integral at its bound (its share the whole
+    weight again: drives giving half the torque asked) the force stance aims ``height`` plus the
+    adaptation, exactly as a controller told that height; half-way, half of it; with the
+    integral at or below zero (nominal or strong drives), ``height`` itself."""
+    from gcpo_cli.control.trot import TrotController
+
+    adaptive = trot_params("trot_adaptive_height")
+    rise = adaptive.balance["height_adaptation"]
+    assert rise > 0 and adaptive.balance["height_integral"] > 0
+    fixed = {**adaptive.balance, "height_adaptation": 0.0}
+    s_ = obs_slices()
+    obs = np.zeros((1, 109))
+    obs[:, s_["base_height"]] = adaptive.height - 0.01
+    obs[:, s_["joint_position"]] = default_cfg.robot.nominal_q + rng.uniform(-0.1, 0.1, 12)
+    obs[:, s_["command"]] = [0.3, 0.0, 0.0]
+    bound = 9.81 / adaptive.balance["height_integral"]
+
+    def act(params, share: float) -> np.ndarray:
+        trot = TrotController(default_cfg.robot, 1, default_cfg.control_dt, 48.0, params, 1.0)
+        trot.still[:] = False
+        trot.h_int[:] = share * bound
+        return trot.act(obs)
+
+    for share in (1.0, 0.5, 0.0, -1.0):
+        told = dataclasses.replace(
+            adaptive, balance=fixed, height=adaptive.height + rise * max(share, 0.0)
+        )
+        np.testing.assert_allclose(act(adaptive, share), act(told, share), atol=1e-12)
+    unraised = dataclasses.replace(adaptive, balance=fixed)
+    assert np.abs(act(adaptive, 1.0) - act(unraised, 1.0)).max() > 1e-3  # the raise moves legs
 
 
 def _walk(option: str, forward: float, seconds: float) -> tuple[float, float]:

@@ -467,3 +467,24 @@ def test_trot_touchdowns_maps_violations_onto_the_half_gait_cycle():
         "swinging_hind_HAA": one_in_bin_1,
         "swinging_front_KFE": one_in_bin_1,
     }
+
+
+def test_trot_randomisation_falls_bins_the_episodes_by_torque_scale():
+    """benchmarks/trot_randomisation_falls.py ``by_torque_scale``: [fallen, episodes] per bin,
+    a bin's lower edge inside it and its upper edge in the next, 2.0 (the paper's top) in the
+    last."""
+    spec = importlib.util.spec_from_file_location(
+        "trot_randomisation_falls", REPO / "benchmarks/trot_randomisation_falls.py"
+    )
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    scale = np.array([0.5, 0.55, 0.6, 0.95, 2.0, 1.7])
+    fell = np.array([True, True, False, False, True, False])
+    assert bench.by_torque_scale(scale, fell) == {
+        "[0.5, 0.6)": [2, 2],
+        "[0.6, 0.7)": [0, 1],
+        "[0.7, 0.8)": [0, 0],
+        "[0.8, 1.0)": [0, 1],
+        "[1.0, 1.5)": [0, 0],
+        "[1.5, 2.0]": [1, 2],
+    }

@@ -42,6 +42,7 @@ class BalanceParams:
     height_gain: float  # 1/s^2: vertical acceleration per m of height error
     height_damping: float  # 1/s: per m/s of vertical speed
     height_integral: float  # 1/s^3: per m s of integrated height error (its share bounded by g)
+    height_adaptation: float  # m: the height target raised by this at the integral's full share
     attitude_gain: float  # 1/s^2: roll/pitch angular acceleration per rad
     attitude_damping: float  # 1/s: per rad/s of roll/pitch rate
     velocity_gain: float  # 1/s: planar acceleration per m/s of velocity error

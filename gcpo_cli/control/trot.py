@@ -307,7 +307,11 @@ class TrotController:
         load = self._load(psi, b.unload_lead / g["period"])
         load[~stepping] = 1.0  # standing still: on all four feet, not a frozen diagonal
         share = load / np.maximum(load.sum(axis=1, keepdims=True), 1e-6)
-        height_error = self.p.height - obs[:, _S["base_height"]][:, 0]
+        height = self.p.height
+        if b.height_adaptation > 0:  # on weak drives, taller: straighter knees carry the weight
+            weak = np.clip(self.h_int * b.height_integral / TUNED_GRAVITY, 0.0, 1.0)
+            height = height + b.height_adaptation * weak
+        height_error = height - obs[:, _S["base_height"]][:, 0]
         if b.height_integral > 0:  # its share at most the weight again
             bound = TUNED_GRAVITY / b.height_integral
             self.h_int = np.clip(self.h_int + height_error * self.dt, -bound, bound)
