@@ -28,7 +28,10 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
   is (gcpo_cli/control/balance.py). Measured: κ q̈ at 0.5 m/s 15 % -> 3-4 % of steps;
 - with the force stance, the drive's damping k_d q̇ may be paid for through the lift-off, on an
   unloading leg and into the lift (``balance.unloaded_damping``, ``liftoff_damping_fade``,
-  ``controller=trot_damped_liftoff``): unpaid, it braked the hind knees at every lift-off.
+  ``controller=trot_damped_liftoff``): unpaid, it braked the hind knees at every lift-off;
+- with the force stance the height target may rise with the height integral's share of the
+  weight (``balance.height_adaptation``, ``controller=trot_adaptive_height``): on drives that
+  give too little torque, straighter stance knees need less of it.
 
 What each option measures on every command of the task: BENCHMARKS.md "Reference controller"
 (``gcpo gen-reference experiment=reference_check controller=<option>``).
