@@ -92,10 +92,11 @@ balance:                   # stance_mode force only: the body's PD laws, as acce
   height_damping: 25.0     # 1/s
   height_integral: 0.0     # 1/s^3 per m s of integrated height error (its share at most g)
   height_adaptation: 0.0   # m: the height target rises by this much as the integral's share
-                           # reaches the weight (drives giving half their torque, held a while):
-                           # straighter stance knees need less torque. Under the paper's
-                           # torque scale U[0.5, 2] the trot's falls were all at s_t < 0.66,
-                           # its stance knees asking ~21 N m of drives that gave 17.5-23
+                           # reaches the weight (drives giving half their torque, held a while;
+                           # needs height_integral > 0): straighter stance knees need less
+                           # torque. Under the paper's torque scale U[0.5, 2] the trot's falls
+                           # were all at s_t < 0.7, its stance knees asking ~21 N m of drives
+                           # that gave 17.5-24.5 (trot_adaptive_height.yaml)
   attitude_gain: 250.0     # 1/s^2 per rad (roll, pitch)
   attitude_damping: 25.0   # 1/s
   velocity_gain: 2.0       # 1/s, planar
