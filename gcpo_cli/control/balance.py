@@ -78,6 +78,20 @@ def body_inertia(robot: RobotDescription) -> np.ndarray:
     return base + leg_mass * arm.sum(axis=1)
 
 
+def adapted_height(
+    b: BalanceParams, height: float, height_integral: np.ndarray, gravity: float
+) -> np.ndarray | float:
+    """The height target, raised by ``b.height_adaptation`` times the height integral's share
+    of the weight, k_i int(e) / g in [0, 1]: what the drives fall short by (about 1 / s_t - 1
+    at a torque scale s_t >= 0.5, zero or below on nominal drives). On weak drives straighter
+    stance knees need less torque: every fall of the trot under the paper's randomisation was
+    at s_t < 0.7, its stance knees asking ~21 N m of drives that gave 17.5-24.5 N m."""
+    if b.height_adaptation <= 0:
+        return height
+    share = np.clip(height_integral * b.height_integral / gravity, 0.0, 1.0)
+    return height + b.height_adaptation * share
+
+
 def body_wrench(
     b: BalanceParams,
     mass: float,

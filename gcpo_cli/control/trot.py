@@ -28,10 +28,8 @@ attitude, twist, joints, command), so its joint targets are valid actions a* of 
   is (gcpo_cli/control/balance.py). Measured: κ q̈ at 0.5 m/s 15 % -> 3-4 % of steps;
 - with the force stance, the drive's damping k_d q̇ may be paid for through the lift-off, on an
   unloading leg and into the lift (``balance.unloaded_damping``, ``liftoff_damping_fade``,
-  ``controller=trot_damped_liftoff``): unpaid, it braked the hind knees at every lift-off;
-- with the force stance the height target may rise with the height integral's share of the
-  weight (``balance.height_adaptation``, ``controller=trot_adaptive_height``): on drives that
-  give too little torque, straighter stance knees need less of it.
+  ``controller=trot_damped_liftoff``): unpaid, it braked the hind knees at every lift-off; and
+  weak drives may stand it taller (``balance.height_adaptation``, balance.py).
 
 What each option measures on every command of the task: BENCHMARKS.md "Reference controller"
 (``gcpo gen-reference experiment=reference_check controller=<option>``).
@@ -43,6 +41,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from gcpo_cli.control import balance
 from gcpo_cli.control.attitude import AttitudeFilter
 from gcpo_cli.control.balance import BalanceParams, body_inertia, body_wrench, wrench_targets
 from gcpo_cli.control.ik import joint_path_derivatives, leg_ik
@@ -310,10 +309,7 @@ class TrotController:
         load = self._load(psi, b.unload_lead / g["period"])
         load[~stepping] = 1.0  # standing still: on all four feet, not a frozen diagonal
         share = load / np.maximum(load.sum(axis=1, keepdims=True), 1e-6)
-        height = self.p.height
-        if b.height_adaptation > 0:  # on weak drives, taller: straighter knees carry the weight
-            weak = np.clip(self.h_int * b.height_integral / TUNED_GRAVITY, 0.0, 1.0)
-            height = height + b.height_adaptation * weak
+        height = balance.adapted_height(b, self.p.height, self.h_int, TUNED_GRAVITY)
         height_error = height - obs[:, _S["base_height"]][:, 0]
         if b.height_integral > 0:  # its share at most the weight again
             bound = TUNED_GRAVITY / b.height_integral
