@@ -46,12 +46,7 @@ def episodes(
     perturb = NoiseInjector(ActionNoise(noise, "constant", 1), envs, seed)
     commands = np.zeros((envs, 3))
     obs, _ = env.reset(seed=seed, options={"command": commands})
-    draws = np.array(
-        [
-            [d.torque_scale, d.gravity, d.robot.total_mass, np.mean(d.k_damp), d.control_dt]
-            for d in env.draws
-        ]
-    )
+    draws = np.array([[d.scalars()[name] for name in DRAWS] for d in env.draws])
     fell = np.zeros(envs, dtype=bool)
     standing = int(round(stand / cfg.control_dt))
     for t in range(standing + int(round(seconds / cfg.control_dt))):

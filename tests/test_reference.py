@@ -10,7 +10,8 @@ import pytest
 
 from gcpo_cli.env.factory import env_config
 from gcpo_cli.env.layout import obs_names
-from gcpo_cli.env.settings import ETA_NAMES
+from gcpo_cli.env.randomize import draw_episode
+from gcpo_cli.env.settings import ETA_NAMES, KAPPA_NAMES
 from gcpo_cli.errors import GcpoError
 from gcpo_cli.hydra_app import resolved
 from gcpo_cli.hydra_configs import compose
@@ -23,7 +24,7 @@ from gcpo_cli.reference.dataset import (
 )
 from gcpo_cli.reference.perturbations import ActionNoise, NoiseInjector, WeakDrives
 from gcpo_cli.robot import JOINT_NAMES
-from gcpo_cli.stages.gen_reference import schedule
+from gcpo_cli.stages.gen_reference import _Log, schedule
 from tests.conftest import configured, trot_batch
 from tests.test_cli import gcpo, run_dirs
 
@@ -102,6 +103,46 @@ def test_gen_reference_counts_each_fall_by_the_eta_terms_that_ended_it(tmp_path)
     causes = segment["falls_by_cause"]
     assert list(causes) == list(ETA_NAMES) and segment["falls"] > 0
     assert segment["falls"] <= sum(causes.values()) and causes["joint_acceleration"] > 0
+
+
+def test_gen_reference_names_the_robot_of_each_fall(tmp_path):
+    """Under the paper's randomisation with every robot's drives at 30 % (s_t 0.3: the stance
+    knees can give 10.5 N m of the ~21 N m walking asks) the trot falls, and the summary lists
+    each fall with its robot's draw, and the console their torque scales."""
+    weak = ("randomization=paper", "randomization.torque_scale.range=[0.3,0.3]")
+    res = gcpo("gen-reference", "debug=smoke", "actuator=sea", *weak, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    (run,) = run_dirs(tmp_path, "gen-reference")
+    summary = json.loads((run / "summary.json").read_text())
+    fallen = summary["fallen_robots"]
+    assert summary["falls"] > 0 and len(fallen) == summary["falls"]
+    assert all(r["torque_scale"] == 0.3 and r["segment"] == 0 for r in fallen)
+    assert all(0.95 * 9.81 <= r["gravity"] <= 1.05 * 9.81 for r in fallen)
+    assert "fallen robots' torque scales s_t: 0.30" in res.stdout
+
+
+def test_a_fall_is_charged_to_the_robot_that_fell():
+    """The environment resets itself on a fall, so its draws already hold the next robot when
+    the stage sees the termination: the log keeps each episode's draw from its start."""
+    cfg = env_config(compose("env_info", ["randomization=paper"]))
+    rng = np.random.default_rng(0)
+    first, second = (draw_episode(cfg, rng, 1.0) for _ in range(2))
+    assert first.torque_scale != second.torque_scale
+    log, n = _Log(1), 1
+    info = {
+        "torque": np.zeros((n, 12)),
+        "contacts": np.ones((n, 4), dtype=bool),
+        "costs": np.zeros((n, len(KAPPA_NAMES))),
+        "eta": np.zeros((n, len(ETA_NAMES)), dtype=bool),
+    }
+    obs, action = np.zeros((n, len(obs_names()))), np.zeros((n, 12))
+    log.new_episodes(np.array([0]), [first])
+    log.add(0, 0, obs, action, action, obs, info, np.array([False]))
+    log.add(0, 1, obs, action, action, obs, info, np.array([True]))
+    log.new_episodes(np.array([0]), [second])  # the reset after the fall
+    log.add(1, 0, obs, action, action, obs, info, np.array([False]))
+    assert log.fallen_robots() == [{"segment": 0, "env": 0, **first.scalars()}]
+    assert _Log(1).fallen_robots() is None  # draws unknown (worker processes)
 
 
 def test_an_unchanged_dataset_is_read_once(smoke_dataset, default_cfg, tmp_path, monkeypatch):

@@ -24,6 +24,16 @@ class EpisodeDraw:
     command: np.ndarray  # (3,) forward, lateral, yaw rate
     q0: np.ndarray  # (12,) initial joint positions
 
+    def scalars(self) -> dict[str, float]:
+        """The draw's scalar parameters, for reports of which robots fell."""
+        return {
+            "torque_scale": self.torque_scale,
+            "gravity": self.gravity,
+            "mass": self.robot.total_mass,
+            "k_damp": self.k_damp,
+            "control_dt": self.control_dt,
+        }
+
 
 def _uniform(rng: np.random.Generator, bounds: tuple[float, float] | None, default: float) -> float:
     return default if bounds is None else float(rng.uniform(*bounds))

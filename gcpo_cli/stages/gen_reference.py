@@ -148,7 +148,7 @@ def run(cfg: DictConfig) -> None:
                 obs, _ = env.reset(seed=seed, options={"command": command})
                 trot.reset(np.arange(n))
                 delay.reset(np.arange(n), obs[:, _Q])
-                log.new_episodes(np.arange(n))
+                log.new_episodes(np.arange(n), getattr(env, "draws", None))
             else:
                 env.set_command(command)
                 obs[:, _CMD] = command
@@ -175,7 +175,7 @@ def run(cfg: DictConfig) -> None:
                     delay.reset(ids, next_obs[ids][:, _Q])
                     env.set_command(command)
                     next_obs[ids, _CMD] = seg.command
-                    log.new_episodes(ids)
+                    log.new_episodes(ids, getattr(env, "draws", None))
                 obs = next_obs
                 progress.advance(bar)
     wall = time.perf_counter() - start
@@ -199,6 +199,7 @@ def run(cfg: DictConfig) -> None:
         "segments": stats,
         "rows": len(table),
         "falls": int(fell.sum()),
+        "fallen_robots": log.fallen_robots(),
         "config": plain,
         "run_dir": str(out),
     }
@@ -212,6 +213,9 @@ def run(cfg: DictConfig) -> None:
     )
     write_json(out / "summary.json", summary)
     Console().print(_table(stats, n, float(g.settle_s)))
+    if sidecar["fallen_robots"] and env_cfg.randomization.torque_scale is not None:
+        scales = ", ".join(f"{r['torque_scale']:.2f}" for r in sidecar["fallen_robots"])
+        Console().print(f"fallen robots' torque scales s_t: {scales} (summary.json: fallen_robots)")
     Console().print(f"wrote {path} ({len(table)} state-action pairs) and {out / 'summary.json'}")
 
 
@@ -224,12 +228,29 @@ class _Log:
         self.since_spawn = np.zeros(n, dtype=int)
         self._next_episode = 0
         self.rows: list[dict] = []
+        self.draw_of: dict[int, dict[str, float]] = {}  # episode -> its robot's draw
 
-    def new_episodes(self, ids: np.ndarray) -> None:
+    def new_episodes(self, ids: np.ndarray, draws: list | None = None) -> None:
+        """Fresh episodes in environments ``ids``, with the env's ``draws`` after their reset
+        (None where worker processes hold them). Read from the step's info at a fall, the draw
+        would already be the next robot's: the environment resets itself."""
         for i in ids:
             self.episode[i] = self._next_episode
+            if draws is not None:
+                self.draw_of[self._next_episode] = draws[i].scalars()
             self._next_episode += 1
         self.since_spawn[ids] = 0
+
+    def fallen_robots(self) -> list[dict] | None:
+        """Each fall's segment, environment and robot (EpisodeDraw.scalars), in step order;
+        None where the draws were not known."""
+        if not self.draw_of:
+            return None
+        fell, episode = self.stacked("fell"), self.stacked("episode")
+        return [
+            {"segment": self.rows[t]["segment"], "env": int(i), **self.draw_of[episode[t, i]]}
+            for t, i in zip(*np.nonzero(fell), strict=True)
+        ]
 
     def add(self, segment: int, t: int, obs, action, executed, after, info, terminated) -> None:
         self.rows.append(
