@@ -232,7 +232,7 @@ class _Log:
 
     def new_episodes(self, ids: np.ndarray, draws: list | None = None) -> None:
         """Fresh episodes in environments ``ids``, with the env's ``draws`` after their reset
-        (None where worker processes hold them). Read from the step's info at a fall, the draw
+        (None where worker processes hold them). Read from ``env.draws`` at a fall, the draw
         would already be the next robot's: the environment resets itself."""
         for i in ids:
             self.episode[i] = self._next_episode
