@@ -414,6 +414,24 @@ def test_the_learning_benchmark_picks_a_policy_at_the_walking_bar_before_fewer_f
         assert min(scores, key=lambda name: learning.rank(scores[name])) == best
 
 
+def test_the_learning_benchmark_evaluates_the_teacher_it_recorded_from():
+    """benchmarks/slow/learning.py ``teacher_overrides``: a ``controller.*`` reference override
+    changes the teacher, so the baseline evaluated beside the policy must carry it (the duty-0.535
+    runs of 2026-12-25 had been compared with the trot at its own duty 0.52); the data's other
+    overrides are not the controller's."""
+    spec = importlib.util.spec_from_file_location("learning", REPO / "benchmarks/slow/learning.py")
+    learning = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(learning)
+    recipe = ["experiment=reference_robust", "gen_reference.num_envs=24", "controller.duty=0.535"]
+    assert learning.teacher_overrides("trot_adaptive_height", recipe) == [
+        "controller=trot_adaptive_height",
+        "controller.duty=0.535",
+    ]
+    assert learning.teacher_overrides("trot_long_overlap", recipe[:2]) == [
+        "controller=trot_long_overlap"
+    ]
+
+
 def test_trot_touchdowns_reads_a_landing_from_the_step_before_the_contact():
     """benchmarks/trot_touchdowns.py ``landings`` on a hand-made recording: one foot lands at
     step 3 (in the air at 2, down at 3) and another at step 2; the speeds are the landing feet's

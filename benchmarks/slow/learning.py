@@ -134,11 +134,10 @@ def summary(m: pd.DataFrame, offset: int, wall: float, teacher_wall: float | Non
     }
 
 
-def tracking(
-    cwd: Path, where: Path, net: Path, checkpoint: Path | None, reuse: bool, teacher: str, sim: str
-) -> dict:
-    agent = [f"controller={teacher}"] if checkpoint is None else [f"checkpoint={checkpoint}"]
-    name = "trot" if checkpoint is None else "policy"
+def tracking(cwd: Path, where: Path, net: Path, agent: list[str], reuse: bool, sim: str) -> dict:
+    """The tracking scenario of ``agent``: ``[checkpoint=...]``, or the teacher's controller
+    overrides (:func:`teacher_overrides`)."""
+    name = "policy" if agent[0].startswith("checkpoint=") else "trot"
     summary = where / name / "tracking" / "summary.csv"
     if not (reuse and summary.is_file()):
         _evaluate(cwd, where, net, [*agent, f"sim={sim}"])
@@ -216,6 +215,14 @@ def _evaluate(cwd: Path, where: Path, net: Path, agent: list[str]) -> None:
         "evaluate.episodes=8",
         f"hydra.run.dir={where}",
     )
+
+
+def teacher_overrides(teacher: str, reference_overrides: list[str]) -> list[str]:
+    """The controller that recorded the data, for its own evaluation: the option and any
+    ``controller.*`` key the reference overrides set (``controller.duty=0.535`` changed the
+    teacher, so its baseline must have it too)."""
+    keys = [o for o in reference_overrides if o.lstrip("+~").startswith("controller.")]
+    return [f"controller={teacher}", *keys]
 
 
 def robustness(
@@ -380,13 +387,14 @@ def main() -> None:
         results[algo]["selection"] = candidates
         report = out / "evaluate" / algo / chosen.stem  # --reuse: never another pick's figures
         results[algo]["tracking"] = tracking(
-            out, report, net, chosen, args.reuse, args.teacher, args.sim
+            out, report, net, [f"checkpoint={chosen}"], args.reuse, args.sim
         )
         results[algo]["robustness"] = {
             name: robustness(out, report / name, net, chosen, name, args.reuse, args.sim)
             for name in scenarios
         }
-    trot = tracking(out, out / "evaluate" / "trot", net, None, args.reuse, args.teacher, args.sim)
+    teacher_agent = teacher_overrides(args.teacher, args.reference_override)
+    trot = tracking(out, out / "evaluate" / "trot", net, teacher_agent, args.reuse, args.sim)
     results["trot"] = {"tracking": trot}
     _plot(curves, teacher, out / "learning.png")
     line = {

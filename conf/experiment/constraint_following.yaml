@@ -15,7 +15,7 @@ reproduce:
                              # steps, then 2 x 2-4 min of evaluation)
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
-    reference: [gen-reference, gen_reference.name=auto, controller=trot_force_torque,
+    reference: [gen-reference, gen_reference.name=auto, controller=trot_long_overlap,
                 experiment=reference_robust, "actuator.path={actuator:weights}"]
     gcpo: [train, experiment=guidance_ablation, algo=gcpo, "actuator.path={actuator:weights}",
            "train.reference={reference:dataset}"]

@@ -4,7 +4,7 @@
 # the learning benchmark's settings (experiment=walk_omni: forward 0-0.8 m/s, sideways and turning
 # commands, the actuator network, the paper's randomisation), 2 M environment steps in all for
 # each, gcpo's teacher steps (the DART reference data) included. The teacher and its data are the
-# shipped policy's (controller=trot_force_torque on experiment=reference_robust: 960 k pairs), so
+# shipped policy's (controller=trot_long_overlap on experiment=reference_robust: 960 k pairs), so
 # gcpo has 1.04 M steps left: its aCPPO phase and 5 hCPPO iterations, with the two options the
 # shipped policy was trained with (README "A policy walks"); cppo and ppo run the same 5 hCPPO
 # iterations after a longer aCPPO phase (10 x 166.4 k steps), as the learning benchmark sizes them.
@@ -28,12 +28,12 @@ reproduce:
     GCPO vs CPPO vs PPO on forward velocity tracking, 2 M environment steps each in all (gcpo's
     teacher included); environment steps until a deterministic evaluation tracks every command
     within the threshold without a fall (paper: 470 M vs 1.6 B samples).
-  minutes: 45                # an estimate, not timed end to end: fit 6, data 4.3, gcpo 12.2,
-                             # cppo 9.2, ppo 10.4 min alone (learning benchmark, 2026-12-24)
+  minutes: 45                # an estimate, not timed end to end: fit 6, data 4.6, gcpo 10.1
+                             # (2026-12-25), cppo 9.2, ppo 10.4 min alone (learning benchmark, 2026-12-24)
   threshold: 0.15            # worst settled forward RMS [m/s] over 0.25/0.5/0.8 m/s, no fall
   steps:
     actuator: [fit-actuator, fit_actuator.name=auto]
-    reference: [gen-reference, gen_reference.name=auto, controller=trot_force_torque,
+    reference: [gen-reference, gen_reference.name=auto, controller=trot_long_overlap,
                 experiment=reference_robust, "actuator.path={actuator:weights}"]
     gcpo: [train, experiment=guidance_ablation, algo=gcpo, "actuator.path={actuator:weights}",
            "train.reference={reference:dataset}"]
