@@ -371,14 +371,20 @@ def test_train_refuses_missing_inputs(tmp_path):
     assert not (tmp_path / "outputs").exists()
 
 
+def _learning_benchmark():
+    """benchmarks/slow/learning.py as a module (it is a script, not part of the package)."""
+    spec = importlib.util.spec_from_file_location("learning", REPO / "benchmarks/slow/learning.py")
+    learning = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(learning)
+    return learning
+
+
 def test_the_learning_benchmark_picks_a_policy_at_the_walking_bar_before_fewer_falls():
     """benchmarks/slow/learning.py ``rank``: candidates of three real runs (BENCHMARKS.md
     "Learning", 2026-12-24) and made-up ones at the edges. Issue 18's bar (no tracking fall, two
     feet >= 99 %, RMS <= 0.10) comes before the falls under the delays and the weak knee; among
     those at it the falls, then the two feet, then the RMS."""
-    spec = importlib.util.spec_from_file_location("learning", REPO / "benchmarks/slow/learning.py")
-    learning = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(learning)
+    learning = _learning_benchmark()
 
     def score(tracking: int, falls: int, feet: float, rms: float) -> dict:
         return {"tracking_falls": tracking, "falls": falls, "two_feet_pct": feet,
@@ -419,9 +425,7 @@ def test_the_learning_benchmark_evaluates_the_teacher_it_recorded_from():
     changes the teacher, so the baseline evaluated beside the policy must carry it (the duty-0.535
     runs of 2026-12-25 had been compared with the trot at its own duty 0.52); the data's other
     overrides are not the controller's."""
-    spec = importlib.util.spec_from_file_location("learning", REPO / "benchmarks/slow/learning.py")
-    learning = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(learning)
+    learning = _learning_benchmark()
     recipe = ["experiment=reference_robust", "gen_reference.num_envs=24", "controller.duty=0.535"]
     assert learning.teacher_overrides("trot_adaptive_height", recipe) == [
         "controller=trot_adaptive_height",
